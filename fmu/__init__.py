@@ -1,0 +1,1 @@
+"""flexsat FMUs and co-simulation (not built yet: see the open issues)."""

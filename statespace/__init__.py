@@ -1,0 +1,10 @@
+"""flexsat physics: exact natural modes of the symmetric double-beam satellite.
+
+Public API::
+
+    from statespace import Satellite, natural_modes, rigid_body_modes
+"""
+from .satellite import Satellite
+from .modes import Mode, NaturalModes, natural_modes, rigid_body_modes
+
+__all__ = ["Satellite", "natural_modes", "rigid_body_modes", "NaturalModes", "Mode"]

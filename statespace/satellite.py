@@ -1,0 +1,298 @@
+"""The symmetric double-beam satellite: description, validation, totals.
+
+A rigid central body (mass, rotational inertia about its centre of mass,
+radius R) carries two identical, diametrically opposed, uniform
+Euler-Bernoulli booms (length L0, mass per length rho, bending stiffness EI),
+each with a point tip mass (Frisch 1968, section 1).  All quantities are in
+the satellite's own unit system (``"US"``: slug, ft, lb, s as in the paper;
+``"SI"``: kg, m, N, s).
+"""
+
+__all__ = ["Satellite", "SatelliteRatios"]
+
+import math
+import tomllib
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+
+from .units import SI, unit_system
+
+
+@dataclass(frozen=True)
+class SatelliteRatios:
+    """The dimensionless groups on which the roots lambda*L0 depend.
+
+    Attributes
+    ----------
+    tip_to_boom_mass : float
+        WT/WB = m_tip / (rho L0).
+    body_to_boom_mass : float
+        Ws/WB = m_body / (rho L0).
+    body_to_boom_pair_inertia : float
+        Is/IB with IB = rho (2 L0)^3 / 12, the inertia of one beam of length
+        2 L0 about its centroid (the paper's definition).
+    radius_ratio : float
+        R* = R / L0.
+    """
+
+    tip_to_boom_mass: float
+    body_to_boom_mass: float
+    body_to_boom_pair_inertia: float
+    radius_ratio: float
+
+
+# (name, unit attribute of UnitSystem, may be zero)
+_PARAMETERS = (
+    ("body_mass", "mass", True),
+    ("body_inertia", "inertia", True),
+    ("body_radius", "length", True),
+    ("boom_length", "length", False),
+    ("boom_mass_per_length", "mass_per_length", False),
+    ("boom_bending_stiffness", "bending_stiffness", False),
+    ("tip_mass", "mass", True),
+)
+
+
+def _check_parameter(name, value, may_be_zero, unit):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{name} must be a real number in {unit}, got {value!r}")
+    value = float(value)
+    accepted = "[0, inf)" if may_be_zero else "(0, inf)"
+    if not math.isfinite(value) or value < 0 or (value == 0 and not may_be_zero):
+        raise ValueError(
+            f"{name} = {value!r} {unit} is out of range: accepted range is "
+            f"{accepted} {unit}, finite")
+    return value
+
+
+@dataclass(frozen=True)
+class Satellite:
+    """A symmetric double-beam satellite in one consistent unit system.
+
+    Parameters
+    ----------
+    body_mass : float
+        Mass of the rigid body without booms and tips (slug | kg), >= 0.
+    body_inertia : float
+        Rotational inertia of the rigid body about its centre of mass, normal
+        to the plane of vibration (slug ft^2 | kg m^2), >= 0.
+    body_radius : float
+        R, distance from the centre of mass to each boom root (ft | m), >= 0.
+    boom_length : float
+        L0, length of one boom (ft | m), > 0.
+    boom_mass_per_length : float
+        rho (slug/ft | kg/m), > 0.
+    boom_bending_stiffness : float
+        EI (lb ft^2 | N m^2), > 0.
+    tip_mass : float
+        Point mass at each boom tip (slug | kg), >= 0.
+    units : {"US", "SI"}
+        The unit system of every quantity above.
+    name : str
+        A label for tables and plots.
+
+    Zero body mass, inertia, radius or tip mass are legal: they are the
+    limiting cases of Frisch's Figure 8.  Anything else out of range raises
+    `ValueError` naming the parameter, its value and the accepted range.
+
+    Examples
+    --------
+    >>> sat = Satellite.ats_d()
+    >>> round(sat.ratios.tip_to_boom_mass, 4)
+    4.9559
+    """
+
+    body_mass: float
+    body_inertia: float
+    body_radius: float
+    boom_length: float
+    boom_mass_per_length: float
+    boom_bending_stiffness: float
+    tip_mass: float
+    units: str = "US"
+    name: str = "satellite"
+
+    def __post_init__(self):
+        system = unit_system(self.units)
+        for attr, unit_attr, may_be_zero in _PARAMETERS:
+            value = _check_parameter(attr, getattr(self, attr), may_be_zero,
+                                     getattr(system, unit_attr))
+            object.__setattr__(self, attr, value)
+        if not isinstance(self.name, str):
+            raise ValueError(f"name must be a string, got {self.name!r}")
+
+    # -- construction -----------------------------------------------------
+    @classmethod
+    def ats_d(cls):
+        """The double-beam model of ATS-D, Frisch (1968) Table 1 (US units).
+
+        Body weight 641.4 lb, body inertia 76.9 slug ft^2, R = 2 ft,
+        L0 = 123.5 ft, rho = 0.8125e-3 slug/ft, EI = 26 lb ft^2, tip weight
+        16 lb; weights become masses with standard gravity.
+        """
+        return cls.from_weights(
+            body_weight=641.4, body_inertia=76.9, body_radius=2.0,
+            boom_length=123.5, boom_mass_per_length=0.8125e-3,
+            boom_bending_stiffness=26.0, tip_weight=16.0, units="US",
+            name="ATS-D double-beam model")
+
+    @classmethod
+    def from_weights(cls, *, body_weight, tip_weight, units="US", **kwargs):
+        """Build from weights (lb in US, N in SI) instead of masses, m = W/g0."""
+        system = unit_system(units)
+        masses = {}
+        for key, weight in (("body_weight", body_weight), ("tip_weight", tip_weight)):
+            w = _check_parameter(key, weight, True, system.force)
+            masses[key.replace("weight", "mass")] = w / system.standard_gravity
+        return cls(units=units, **masses, **kwargs)
+
+    @classmethod
+    def from_si(cls, **kwargs):
+        """Build from SI quantities (kg, m, N); keywords as for `Satellite`."""
+        return cls(units="SI", **kwargs)
+
+    @classmethod
+    def from_toml(cls, path):
+        """Read a satellite from a TOML file.
+
+        The file has ``name`` (optional), ``units`` (``"US"`` or ``"SI"``), a
+        ``[body]`` table with ``mass`` or ``weight``, ``inertia``, ``radius``,
+        and a ``[booms]`` table with ``length``, ``mass_per_length``,
+        ``bending_stiffness`` and ``tip_mass`` or ``tip_weight``.  Weights are
+        in lb (US) or N (SI).  An unknown key, a missing key or a wrong type
+        raises `ValueError` naming the key.
+        """
+        path = Path(path)
+        try:
+            with path.open("rb") as handle:
+                document = tomllib.load(handle)
+        except FileNotFoundError:
+            raise ValueError(f"satellite file not found: {path}") from None
+        except tomllib.TOMLDecodeError as error:
+            raise ValueError(f"{path}: not valid TOML: {error}") from None
+        return cls.from_mapping(document, source=str(path))
+
+    @classmethod
+    def from_mapping(cls, document, source="satellite description"):
+        """Build from a nested mapping of the TOML layout (see `from_toml`)."""
+        def fail(message):
+            raise ValueError(f"{source}: {message}")
+
+        def take_table(mapping, key, where):
+            if key not in mapping:
+                fail(f"missing key '{where}{key}'")
+            value = mapping[key]
+            if not isinstance(value, dict):
+                fail(f"key '{where}{key}' must be a table, got {type(value).__name__}")
+            return value
+
+        def check_keys(mapping, allowed, where):
+            for key in mapping:
+                if key not in allowed:
+                    fail(f"unknown key '{where}{key}' (allowed: {', '.join(sorted(allowed))})")
+
+        def number(mapping, key, where):
+            if key not in mapping:
+                fail(f"missing key '{where}{key}'")
+            value = mapping[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                fail(f"key '{where}{key}' must be a number, got {type(value).__name__} {value!r}")
+            return float(value)
+
+        def one_of(mapping, mass_key, weight_key, where):
+            has_mass, has_weight = mass_key in mapping, weight_key in mapping
+            if has_mass and has_weight:
+                fail(f"give either '{where}{mass_key}' or '{where}{weight_key}', not both")
+            if not (has_mass or has_weight):
+                fail(f"missing key '{where}{mass_key}' (or '{where}{weight_key}')")
+            if has_mass:
+                return number(mapping, mass_key, where)
+            return number(mapping, weight_key, where) / system.standard_gravity
+
+        check_keys(document, {"name", "units", "body", "booms"}, "")
+        units = document.get("units")
+        if units is None:
+            fail("missing key 'units' (\"US\" or \"SI\")")
+        if units not in ("US", "SI"):
+            fail(f"key 'units' must be \"US\" or \"SI\", got {units!r}")
+        system = unit_system(units)
+        name = document.get("name", "satellite")
+        if not isinstance(name, str):
+            fail(f"key 'name' must be a string, got {type(name).__name__}")
+        body = take_table(document, "body", "")
+        booms = take_table(document, "booms", "")
+        check_keys(body, {"mass", "weight", "inertia", "radius"}, "body.")
+        check_keys(booms, {"length", "mass_per_length", "bending_stiffness",
+                           "tip_mass", "tip_weight"}, "booms.")
+        return cls(
+            body_mass=one_of(body, "mass", "weight", "body."),
+            body_inertia=number(body, "inertia", "body."),
+            body_radius=number(body, "radius", "body."),
+            boom_length=number(booms, "length", "booms."),
+            boom_mass_per_length=number(booms, "mass_per_length", "booms."),
+            boom_bending_stiffness=number(booms, "bending_stiffness", "booms."),
+            tip_mass=one_of(booms, "tip_mass", "tip_weight", "booms."),
+            units=units, name=name)
+
+    def to_si(self):
+        """The same satellite in SI units (kg, m, N)."""
+        if self.units == "SI":
+            return self
+        s = unit_system(self.units)
+        kg, m, n = s.kg_per_mass, s.m_per_length, s.n_per_force
+        return replace(
+            self, units=SI.name,
+            body_mass=self.body_mass * kg,
+            body_inertia=self.body_inertia * kg * m**2,
+            body_radius=self.body_radius * m,
+            boom_length=self.boom_length * m,
+            boom_mass_per_length=self.boom_mass_per_length * kg / m,
+            boom_bending_stiffness=self.boom_bending_stiffness * n * m**2,
+            tip_mass=self.tip_mass * kg)
+
+    def as_dict(self):
+        """The parameters as a plain dict (for JSON and FMU start values)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    # -- derived quantities ------------------------------------------------
+    @property
+    def unit_system(self):
+        """The `UnitSystem` of this description."""
+        return unit_system(self.units)
+
+    @property
+    def boom_mass(self):
+        """Mass of one boom, rho L0 (mass unit)."""
+        return self.boom_mass_per_length * self.boom_length
+
+    @property
+    def total_mass(self):
+        """Mass of the whole system: body, both booms, both tips (mass unit)."""
+        return self.body_mass + 2.0 * (self.boom_mass + self.tip_mass)
+
+    @property
+    def total_inertia(self):
+        """Rotational inertia of the whole system about its centre of mass.
+
+        Body, both booms (uniform rods from R to R + L0) and both tip point
+        masses at R + L0, in mass * length^2.
+        """
+        r, l0 = self.body_radius, self.boom_length
+        boom = self.boom_mass_per_length * ((r + l0)**3 - r**3) / 3.0
+        return self.body_inertia + 2.0 * (boom + self.tip_mass * (r + l0)**2)
+
+    @property
+    def frequency_scale(self):
+        """sqrt(EI/rho)/L0^2 (rad/s): omega_n = (lambda_n L0)^2 * this."""
+        return math.sqrt(self.boom_bending_stiffness
+                         / self.boom_mass_per_length) / self.boom_length**2
+
+    @property
+    def ratios(self):
+        """The paper's dimensionless ratios WT/WB, Ws/WB, Is/IB, R*."""
+        boom_pair_inertia = self.boom_mass_per_length * (2.0 * self.boom_length)**3 / 12.0
+        return SatelliteRatios(
+            tip_to_boom_mass=self.tip_mass / self.boom_mass,
+            body_to_boom_mass=self.body_mass / self.boom_mass,
+            body_to_boom_pair_inertia=self.body_inertia / boom_pair_inertia,
+            radius_ratio=self.body_radius / self.boom_length)

@@ -1,0 +1,15 @@
+"""The examples in the docstrings run and give what they print."""
+
+import doctest
+import importlib
+
+import pytest
+
+MODULES = ["statespace.satellite", "statespace.modes", "statespace.frequency_equation",
+           "statespace.mode_shapes", "statespace.units"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0
