@@ -3,8 +3,11 @@
 Public API::
 
     from statespace import Satellite, natural_modes, rigid_body_modes
+    from statespace import finite_element_modes      # the independent second opinion
 """
 from .satellite import Satellite
 from .modes import Mode, NaturalModes, natural_modes, rigid_body_modes
+from .finite_element import finite_element_modes
 
-__all__ = ["Satellite", "natural_modes", "rigid_body_modes", "NaturalModes", "Mode"]
+__all__ = ["Satellite", "natural_modes", "rigid_body_modes", "NaturalModes", "Mode",
+           "finite_element_modes"]

@@ -411,8 +411,8 @@ def _isolate(boundary, lower, upper, count_lower, count_upper):
 def _refine(boundary, lo, hi):
     """Roots of the determinant in brackets holding exactly one root each.
 
-    Vectorized Illinois (modified regula falsi), which keeps every root
-    bracketed and converges superlinearly; brackets whose ends show no sign
+    Vectorized Anderson-Bjorck (modified regula falsi), which keeps every
+    root bracketed and converges superlinearly; brackets whose ends show no sign
     change (only possible through round-off at a bracket end) are bisected
     on the Wittrick-Williams count instead.
     """
@@ -429,31 +429,38 @@ def _refine(boundary, lo, hi):
             a = np.where(above, a, mid)
         lo[no_change] = hi[no_change] = 0.5 * (a + b)
         flo[no_change] = fhi[no_change] = 0.0
-    # Illinois: after two steps on the same side, halve the stale end value.
-    side = np.zeros(lo.shape, int)
-    active = hi - lo > 8e-16 * hi
+    # Anderson-Bjorck: b is the newest estimate, a the other end of the
+    # bracket; when the new value keeps its sign the stale end's value is
+    # scaled down by m = 1 - f(c)/f(b), which avoids the one-sided, linear
+    # convergence of plain regula falsi.
+    a, fa, b, fb = lo, flo, hi, fhi
+    active = np.abs(b - a) > 8e-16 * np.maximum(a, b)
     for _ in range(100):
         if not np.any(active):
             break
-        a, b, fa, fb = lo[active], hi[active], flo[active], fhi[active]
+        # converged: the next secant step would move b by less than an ulp
         with np.errstate(invalid="ignore", divide="ignore"):
-            x = (a * fb - b * fa) / (fb - fa)
-        x = np.where((x > a) & (x < b), x, 0.5 * (a + b))
-        fx = frequency_determinant(x, boundary)
-        same = np.sign(fx) == np.sign(fa)     # root in [x, b]
-        s = side[active]
-        lo[active] = np.where(same, x, a)
-        flo[active] = np.where(same, fx, np.where(s == -1, 0.5 * fa, fa))
-        hi[active] = np.where(same, b, x)
-        fhi[active] = np.where(same, np.where(s == 1, 0.5 * fb, fb), fx)
-        side[active] = np.where(same, 1, -1)
-        done = (fx == 0) | (np.abs(np.where(same, b - x, x - a)) <= 8e-16 * b)
-        exact = fx == 0
-        lo[active] = np.where(exact, x, lo[active])
-        hi[active] = np.where(exact, x, hi[active])
-        width_ok = hi[active] - lo[active] <= 8e-16 * hi[active]
-        active[np.flatnonzero(active)[done | width_ok]] = False
-    return np.where(np.abs(flo) < np.abs(fhi), lo, hi)
+            step = fb * (b - a) / (fb - fa)
+        settled = active & ((fb == 0) | (np.abs(step) <= 4e-16 * b))
+        active &= ~settled
+        if not np.any(active):
+            break
+        ai, fai, bi, fbi = a[active], fa[active], b[active], fb[active]
+        c = bi - step[active]
+        low, high = np.minimum(ai, bi), np.maximum(ai, bi)
+        c = np.where((c > low) & (c < high), c, 0.5 * (ai + bi))
+        fc = frequency_determinant(c, boundary)
+        crossed = np.sign(fc) != np.sign(fbi)          # root between c and b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m = 1.0 - fc / fbi
+        m = np.where(m > 0, m, 0.5)
+        a[active] = np.where(crossed, bi, ai)
+        fa[active] = np.where(crossed, fbi, fai * m)
+        b[active] = c
+        fb[active] = fc
+        done = np.abs(b[active] - a[active]) <= 4e-16 * c
+        active[np.flatnonzero(active)[done]] = False
+    return b
 
 
 def family_roots(boundary, count=None, upper=None):
@@ -492,16 +499,19 @@ def family_roots(boundary, count=None, upper=None):
     # the dynamic stiffness lie within round-off for large k.  Its lowest
     # point must have no flexible root below it.
     step = np.pi / 4
-    first = 0.3 * step
-    while roots_below(first, boundary) > 0:
-        first *= 0.25
-        if first < 1e-6:
-            raise RuntimeError("a flexible root below lambda*L0 = 1e-6: parameters too extreme")
-    grid = np.concatenate([[first], 0.3 * step + step * np.arange(1, int(np.ceil(upper / step)) + 2)])
+    grid = 0.3 * step + step * np.arange(int(np.ceil(upper / step)) + 2)
     counts = roots_below(grid, boundary)
+    while counts[0] > 0:
+        if grid[0] < 1e-6:
+            raise RuntimeError("a flexible root below lambda*L0 = 1e-6: parameters too extreme")
+        lower = grid[0] * 0.25
+        grid = np.concatenate([[lower], grid])
+        counts = np.concatenate([roots_below([lower], boundary), counts])
     if np.any(np.diff(counts) < 0):
         raise RuntimeError("root count decreased with frequency: numerical breakdown")
     cells = np.nonzero(np.diff(counts) > 0)[0]
+    if cells.size == 0:
+        return np.empty(0)
     lo, hi, _ = _isolate(boundary, grid[cells], grid[cells + 1], counts[cells], counts[cells + 1])
     roots = _refine(boundary, lo, hi)
     if count is not None:

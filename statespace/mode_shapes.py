@@ -8,7 +8,6 @@ __all__ = ["shape_derivatives", "basis_gram_matrix"]
 
 import numpy as np
 
-from .frequency_equation import basis_derivatives
 
 
 def shape_derivatives(beta, coefficients, xi, order):
@@ -29,8 +28,12 @@ def shape_derivatives(beta, coefficients, xi, order):
     """
     beta = np.asarray(beta, float)[:, None]
     xi = np.asarray(xi, float)[None, :]
-    basis = basis_derivatives(beta, xi)[..., order, :]     # (n, m, 4)
-    return np.einsum("nmj,nj->nm", basis, np.asarray(coefficients, float))
+    c = np.asarray(coefficients, float)
+    t = beta * xi
+    # the k-th scaled derivative of cos t and sin t is cos, sin of t + k pi/2
+    shift = order * np.pi / 2
+    return (c[:, 0:1] * np.cos(t + shift) + c[:, 1:2] * np.sin(t + shift)
+            + (-1.0)**order * c[:, 2:3] * np.exp(-t) + c[:, 3:4] * np.exp(t - beta))
 
 
 def basis_gram_matrix(beta):

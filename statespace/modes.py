@@ -347,11 +347,9 @@ def natural_modes(satellite, count):
         upper *= 1.25
     families, betas = [], []
     for family, boundary in boundaries.items():
-        k = int(roots_below(upper, boundary))
-        if k:
-            roots = family_roots(boundary, count=k)
-            betas.append(roots)
-            families.append(np.full(k, family, dtype=object))
+        roots = family_roots(boundary, upper=upper)
+        betas.append(roots)
+        families.append(np.full(roots.size, family, dtype=object))
     beta = np.concatenate(betas)
     family = np.concatenate(families)
     order = np.argsort(beta, kind="stable")[:count]

@@ -234,14 +234,17 @@ class Satellite:
             tip_mass=one_of(booms, "tip_mass", "tip_weight", "booms."),
             units=units, name=name)
 
-    def to_si(self):
-        """The same satellite in SI units (kg, m, N)."""
-        if self.units == "SI":
+    def in_units(self, units):
+        """The same satellite in another unit system (``"US"`` or ``"SI"``)."""
+        target = unit_system(units)
+        if target.name == self.units:
             return self
         s = unit_system(self.units)
-        kg, m, n = s.kg_per_mass, s.m_per_length, s.n_per_force
+        kg = s.kg_per_mass / target.kg_per_mass
+        m = s.m_per_length / target.m_per_length
+        n = s.n_per_force / target.n_per_force
         return replace(
-            self, units=SI.name,
+            self, units=target.name,
             body_mass=self.body_mass * kg,
             body_inertia=self.body_inertia * kg * m**2,
             body_radius=self.body_radius * m,
@@ -249,6 +252,10 @@ class Satellite:
             boom_mass_per_length=self.boom_mass_per_length * kg / m,
             boom_bending_stiffness=self.boom_bending_stiffness * n * m**2,
             tip_mass=self.tip_mass * kg)
+
+    def to_si(self):
+        """The same satellite in SI units (kg, m, N)."""
+        return self.in_units(SI.name)
 
     def as_dict(self):
         """The parameters as a plain dict (for JSON and FMU start values)."""

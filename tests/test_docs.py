@@ -6,6 +6,7 @@ import importlib
 import pytest
 
 MODULES = ["statespace.satellite", "statespace.modes", "statespace.frequency_equation",
+           "statespace.finite_element",
            "statespace.mode_shapes", "statespace.units"]
 
 

@@ -84,3 +84,15 @@ def test_boundary_validation():
         BoomBoundary("symmetric", tip_mass_ratio=-1.0)
     with pytest.raises(ValueError, match="root_inertia_ratio"):
         BoomBoundary("antisymmetric", root_inertia_ratio=math.nan)
+
+
+def test_shape_derivatives_agree_with_the_basis():
+    from statespace.mode_shapes import shape_derivatives
+    beta = np.array([0.9, 12.0, 300.0])
+    coefficients = np.array([[1.0, -2.0, 0.5, 0.25], [0.3, 0.1, -1.0, 2.0], [1.0, 1.0, 1.0, 1.0]])
+    xi = np.linspace(0, 1, 11)
+    for order in range(4):
+        direct = np.einsum("nmj,nj->nm", basis_derivatives(beta[:, None], xi[None, :])[..., order, :],
+                           coefficients)
+        np.testing.assert_allclose(shape_derivatives(beta, coefficients, xi, order), direct,
+                                   rtol=1e-12, atol=1e-12)

@@ -52,6 +52,9 @@ def test_si_conversion_preserves_frequencies_and_totals():
     assert si.total_inertia == pytest.approx(us.total_inertia * slug * 0.3048**2, rel=1e-9)
     assert si.frequency_scale == pytest.approx(us.frequency_scale, rel=1e-13)
     assert vars(si.ratios) == pytest.approx(vars(us.ratios), rel=1e-13)
+    back = si.in_units("US")
+    for key in ATS_D:
+        assert getattr(back, key) == pytest.approx(getattr(us, key), rel=1e-14)
 
 
 def test_unit_constants():
