@@ -1,4 +1,5 @@
-# Two commands do all the set-up: `make demo` runs the main job, `make test`
+# Two commands do all the set-up: `make demo` runs the main job (the ATS-D
+# microthruster scenario, figures in out/ats_d_thruster), `make test`
 # runs the tests.  Each creates (or reuses) the virtual environment .venv.
 PYTHON ?= python3.11
 VENV := .venv
@@ -13,7 +14,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/python -m statespace modes --preset ats-d --count 10
+	$(VENV)/bin/python scenarios/ats_d_thruster.py --out out/ats_d_thruster
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest

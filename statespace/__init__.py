@@ -11,3 +11,8 @@ from .finite_element import finite_element_modes
 
 __all__ = ["Satellite", "natural_modes", "rigid_body_modes", "NaturalModes", "Mode",
            "finite_element_modes"]
+from .plant import plant, Station
+from .discretization import discretize
+from .frequency_response import frequency_response, frequency_grid
+
+__all__ += ["plant", "Station", "discretize", "frequency_response", "frequency_grid"]

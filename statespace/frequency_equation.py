@@ -154,7 +154,7 @@ def _end_derivatives(beta):
     return root, tip
 
 
-def boundary_matrix(beta, boundary):
+def boundary_matrix(beta, boundary, normalize=True):
     """The 4x4 boundary-condition matrix M(beta), rows normalized to unit length.
 
     ``M @ C = 0`` are the root (rows 0, 1) and tip (rows 2, 3) conditions on
@@ -165,6 +165,9 @@ def boundary_matrix(beta, boundary):
     ----------
     beta : array_like, shape (...)
     boundary : BoomBoundary
+    normalize : bool
+        Scale each row to unit length (default).  Unnormalized rows are
+        affine in the mass ratios they carry (used by the design charts).
 
     Returns
     -------
@@ -193,6 +196,8 @@ def boundary_matrix(beta, boundary):
         rows[..., 3, :] = tip[..., 0, :]
     else:
         rows[..., 3, :] = tip[..., 3, :] + boundary.tip_mass_ratio * b * tip[..., 0, :]
+    if not normalize:
+        return rows
     return rows / np.linalg.norm(rows, axis=-1, keepdims=True)
 
 

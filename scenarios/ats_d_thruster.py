@@ -1,0 +1,289 @@
+"""Can the ATS-D microthruster buckle the booms?  (Frisch 1968, section 6)
+
+Drives the satellite with the paper's triangular thruster intensity (peak
+1 micropound, rise time one third of the period) at each of the first
+natural periods, with viscous modal damping, and compares the steady-state
+peak bending moment on the booms with the critical buckling moment.
+
+    python scenarios/ats_d_thruster.py [--out DIR] [--zeta Z] [--modes N]
+        [--buckling-moment M] [--satellite FILE.toml] [--show]
+
+Writes figures and results.json to --out (default: out/ats_d_thruster).
+All moments are reported in ft lb and forces in lb, whatever the
+satellite's own units.
+"""
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from statespace import Satellite, natural_modes
+from statespace.finite_element import finite_element_modes
+from statespace.forced_response import PeriodicResponse, check_damping
+from statespace.forcing import triangular_wave
+from statespace.paper import TABLE_2
+from statespace.resonance import critical_damping_ratio, resonance_survey, thruster_load
+
+THRUSTER_PEAK_LB = 1e-6          # one micropound, Frisch section 6
+RISE_FRACTION = 1 / 3            # t1 = t2 / 3
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse that reports a bad option in one line."""
+
+    def error(self, message):
+        print(f"error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
+def parse_arguments(argv):
+    parser = OneLineParser(description=__doc__.split("\n\n")[0],
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="out/ats_d_thruster", help="output folder (default: %(default)s)")
+    parser.add_argument("--zeta", type=float, default=1e-3,
+                        help="viscous modal damping ratio of every mode, in [0, 1) (default: %(default)s)")
+    parser.add_argument("--sweep-zeta", default="1e-3,1e-4,1e-5",
+                        help="comma-separated damping ratios to sweep (default: %(default)s)")
+    parser.add_argument("--modes", type=int, default=10,
+                        help="number of resonances examined, the first N modes (default: %(default)s)")
+    parser.add_argument("--model-modes", type=int, default=40,
+                        help="flexible modes summed for the total moment (default: %(default)s)")
+    parser.add_argument("--buckling-moment", type=float, default=1.0,
+                        help="critical buckling moment of a boom, ft lb (default: %(default)s)")
+    parser.add_argument("--satellite", metavar="FILE.toml",
+                        help="any satellite described in TOML (default: ATS-D, Frisch Table 1)")
+    parser.add_argument("--show", action="store_true", help="open the figures when done")
+    args = parser.parse_args(argv)
+    check_damping(args.zeta, 1)
+    args.sweep = [float(x) for x in args.sweep_zeta.split(",") if x.strip()]
+    check_damping(args.sweep, len(args.sweep))
+    if args.modes < 1:
+        raise ValueError(f"--modes must be >= 1, got {args.modes}")
+    if args.model_modes < args.modes:
+        raise ValueError(f"--model-modes must be >= --modes ({args.modes}), got {args.model_modes}")
+    if not (math.isfinite(args.buckling_moment) and args.buckling_moment > 0):
+        raise ValueError(f"--buckling-moment must be > 0 ft lb, got {args.buckling_moment}")
+    return args
+
+
+def modes_report(satellite, modes, is_ats_d):
+    """Rows of the Table 2 comparison, with the finite-element cross-check."""
+    fe = finite_element_modes(satellite, len(modes), elements_per_boom=120)
+    rows = []
+    for i, mode in enumerate(modes):
+        paper = TABLE_2[i] if is_ats_d and i < len(TABLE_2) else None
+        same_family = fe.lambda_L0[fe.family == mode.family]
+        index = int(np.sum(modes.family[:i] == mode.family))
+        rows.append({
+            "n": mode.n, "family": mode.family, "lambda_L0": mode.lambda_L0,
+            "lambda_L0_paper": paper[2] if paper else None,
+            "omega_rad_s": mode.omega_rad_s, "omega_rad_s_paper": paper[3] if paper else None,
+            "period_s": mode.period_s, "period_s_paper": paper[4] if paper else None,
+            "lambda_L0_finite_element": float(same_family[index]),
+        })
+    return rows, fe.elements_per_boom
+
+
+def print_modes(rows, elements, satellite):
+    print(f"Natural modes of {satellite.name}")
+    print(f"{'n':>3} {'family':<14} {'lambda*L0':>11} {'paper':>9} {'diff':>8} "
+          f"{'omega rad/s':>12} {'paper':>9} {'period s':>10} {'paper':>9}  FE - exact")
+    for r in rows:
+        diff = f"{r['lambda_L0'] / r['lambda_L0_paper'] - 1:+.2%}" if r["lambda_L0_paper"] else "-"
+        paper = lambda key, fmt: format(r[key], fmt) if r[key] is not None else "-"
+        fe_diff = r["lambda_L0_finite_element"] / r["lambda_L0"] - 1
+        print(f"{r['n']:>3} {r['family']:<14} {r['lambda_L0']:>11.6f} {paper('lambda_L0_paper', '9.5f'):>9} "
+              f"{diff:>8} {r['omega_rad_s']:>12.6g} {paper('omega_rad_s_paper', '9.5g'):>9} "
+              f"{r['period_s']:>10.5g} {paper('period_s_paper', '9.5g'):>9}  {fe_diff:+.1e}")
+    worst = max(abs(r["lambda_L0_finite_element"] / r["lambda_L0"] - 1) for r in rows)
+    print("\nWhich is exact: the lambda*L0 column, the roots of the paper's frequency equations\n"
+          "solved to round-off (root count by Wittrick-Williams, so none missed or doubled).\n"
+          f"Checked here against an independent finite-element model ({elements} Hermite elements\n"
+          f"per boom): largest difference {worst:.1e}, which shrinks as h^4 with the mesh;\n"
+          "the FE model converges to the exact roots, not to the paper's Table 2, whose\n"
+          "values run up to about 1% high.\n")
+
+
+def print_resonances(peaks, zeta, buckling):
+    print(f"Thruster at the root of boom 1, triangular wave, peak {THRUSTER_PEAK_LB:g} lb, "
+          f"t1 = t2/3, zeta = {zeta:g}")
+    print(f"{'n':>3} {'family':<14} {'t2 = T_n s':>11} {'root M, mode n':>15} {'peak M, mode n':>15} "
+          f"{'at z ft':>8} {'root M, total':>14} {'peak M, total':>14}")
+    for p in peaks:
+        print(f"{p.n:>3} {p.family:<14} {p.period_s:>11.5g} {p.root_moment_mode:>15.4e} "
+              f"{p.peak_moment_mode:>15.4e} {p.peak_location_from_root:>8.2f} "
+              f"{p.root_moment_total:>14.4e} {p.peak_moment_total:>14.4e}")
+    worst = max(peaks, key=lambda p: p.peak_moment_total)
+    print(f"(moments in ft lb; z from the boom root; buckling moment {buckling:g} ft lb)")
+    return worst
+
+
+def plot_figures(out, satellite, modes, peaks, sweep_peaks, buckling, zeta, worst, model):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from statespace.plotting import plot_mode_shapes
+
+    written = []
+    for i in range(len(peaks)):
+        path = out / f"mode_{modes.n[i]:02d}_shape_curvature.png"
+        plot_mode_shapes(modes[i:i + 1], path)
+        written.append(path)
+
+    # Figure 29: peak root moment contributed by each mode at its own resonance
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    n = np.array([p.n for p in peaks])
+    ax.bar(n, [p.root_moment_mode for p in peaks], color=["C0" if p.family == "symmetric" else "C1"
+                                                          for p in peaks], label=f"mode n alone, zeta = {zeta:g}")
+    ax.plot(n, [p.peak_moment_total for p in peaks], "kx", label="all modes, peak on the booms")
+    for j, (z, sp) in enumerate(sweep_peaks.items()):
+        if z != zeta:
+            ax.plot(n, [p.root_moment_mode for p in sp], "o", mfc="none", color=f"C{j + 2}",
+                    label=f"mode n alone, zeta = {z:g}")
+    ax.axhline(buckling, color="r", ls="--", label=f"buckling moment {buckling:g} ft lb")
+    ax.set_yscale("log")
+    ax.set_xticks(n)
+    ax.set_xlabel("mode n driven at its natural period (blue: symmetric, orange: antisymmetric)")
+    ax.set_ylabel("peak root bending moment (ft lb)")
+    ax.set_title(f"{satellite.name}: peak root moment at each resonance (Frisch Figure 29)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "figure_29_resonant_root_moments.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    written.append(path)
+
+    # build-up from rest of the root moment at the worst resonance
+    i = worst.n - 1
+    forcing = triangular_wave(THRUSTER_PEAK_LB, RISE_FRACTION * worst.period_s, worst.period_s, 60)
+    response = PeriodicResponse(model, thruster_load(satellite, 1.0), forcing, zeta)
+    e_fold = 1 / (zeta * model.omega_rad_s[i]) if zeta > 0 else 1e3 * worst.period_s
+    periods = int(min(max(6 * e_fold / worst.period_s, 20), 3000))
+    t = np.linspace(0, periods * worst.period_s, periods * 24 + 1)
+    root = response.bending_moment([0.0], t, boom=1, from_rest=True)[0]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t / 3600, root, lw=0.4)
+    ax.axhline(worst.root_moment_total, color="k", ls=":", label="steady-state peak (closed form)")
+    ax.axhline(-worst.root_moment_total, color="k", ls=":")
+    ax.set_xlabel("time from rest (h)")
+    ax.set_ylabel("root bending moment, boom 1 (ft lb)")
+    ax.set_title(f"Build-up at the worst resonance: mode {worst.n}, t2 = {worst.period_s:.4g} s, "
+                 f"zeta = {zeta:g} (e-folding {e_fold / 3600:.3g} h)", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "resonant_build_up_worst_mode.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    written.append(path)
+    return written
+
+
+def run(args):
+    started = time.perf_counter()
+    given = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
+    # the thruster and buckling moment are given in lb and ft lb: work in US units
+    satellite = given.in_units("US")
+    is_ats_d = args.satellite is None
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    model = natural_modes(satellite, args.model_modes)
+    modes = model[:args.modes]
+    rows, elements = modes_report(satellite, modes, is_ats_d)
+    print_modes(rows, elements, satellite)
+
+    peaks = resonance_survey(satellite, args.modes, args.model_modes, args.zeta, THRUSTER_PEAK_LB,
+                             RISE_FRACTION, modes=model)
+    worst = print_resonances(peaks, args.zeta, args.buckling_moment)
+    exceeds = worst.peak_moment_total >= args.buckling_moment
+    verdict = "exceeds" if exceeds else "safe"
+    margin = args.buckling_moment / worst.peak_moment_total
+    print(f"\nVerdict: {verdict.upper()}. The worst resonance is mode {worst.n} "
+          f"(t2 = {worst.period_s:.5g} s): peak {worst.peak_moment_total:.3e} ft lb at "
+          f"{worst.peak_location_total_from_root:.1f} ft from the root, "
+          + (f"{1 / margin:.3g} times" if exceeds else f"{margin:.3g} times below")
+          + f" the buckling moment {args.buckling_moment:g} ft lb.")
+
+    sweep = sorted(set(args.sweep) | {args.zeta}, reverse=True)
+    sweep_peaks = {z: resonance_survey(satellite, args.modes, args.model_modes, z, THRUSTER_PEAK_LB,
+                                       RISE_FRACTION, modes=model) for z in sweep}
+    print("\nDamping sweep (worst resonance, all modes, peak on the booms):")
+    for z, sp in sweep_peaks.items():
+        w = max(sp, key=lambda p: p.peak_moment_total)
+        print(f"  zeta = {z:<8g} mode {w.n:>2}: {w.peak_moment_total:.3e} ft lb")
+    zeta_critical = critical_damping_ratio(satellite, args.buckling_moment, args.modes, args.model_modes,
+                                           THRUSTER_PEAK_LB, RISE_FRACTION, modes=model)
+    print(f"  the worst resonance reaches {args.buckling_moment:g} ft lb only for zeta <= {zeta_critical:.3g}")
+
+    load = thruster_load(satellite, 1.0)
+    forcing = triangular_wave(THRUSTER_PEAK_LB, RISE_FRACTION * worst.period_s, worst.period_s, 60)
+    response = PeriodicResponse(model, load, forcing, args.zeta)
+    translation, rotation = response.rigid_body_motion([worst.period_s])
+    rigid = {
+        "mean_force_lb": THRUSTER_PEAK_LB / 2,
+        "mean_acceleration_ft_s2": THRUSTER_PEAK_LB / 2 / satellite.total_mass,
+        "mean_angular_acceleration_rad_s2":
+            THRUSTER_PEAK_LB / 2 * satellite.body_radius / satellite.total_inertia,
+        "translation_after_one_period_ft": float(translation[0]),
+        "rotation_after_one_period_rad": float(rotation[0]),
+        "note": "rigid-body drift of the worst resonance's forcing, from rest; carries no bending moment",
+    }
+    print(f"\nRigid-body part (reported apart, no bending moment): mean acceleration "
+          f"{rigid['mean_acceleration_ft_s2']:.3e} ft/s^2, angular {rigid['mean_angular_acceleration_rad_s2']:.3e} "
+          f"rad/s^2; after one period {rigid['translation_after_one_period_ft']:.3e} ft, "
+          f"{rigid['rotation_after_one_period_rad']:.3e} rad")
+
+    figures = plot_figures(out, satellite, modes, peaks, sweep_peaks, args.buckling_moment, args.zeta,
+                           worst, model)
+    results = {
+        "satellite": given.as_dict(),
+        "modes": rows,
+        "resonance": [{
+            "n": p.n, "family": p.family, "period_s": p.period_s,
+            "root_moment_mode_ft_lb": p.root_moment_mode,
+            "peak_moment_mode_ft_lb": p.peak_moment_mode,
+            "peak_location_from_root_ft": p.peak_location_from_root,
+            "root_moment_total_ft_lb": p.root_moment_total,
+            "peak_moment_total_ft_lb": p.peak_moment_total,
+            "peak_location_total_from_root_ft": p.peak_location_total_from_root,
+        } for p in peaks],
+        "zeta": args.zeta,
+        "zeta_sweep": [{"zeta": z, "worst_n": max(sp, key=lambda p: p.peak_moment_total).n,
+                        "worst_peak_moment_ft_lb": max(p.peak_moment_total for p in sp)}
+                       for z, sp in sweep_peaks.items()],
+        "zeta_at_buckling": zeta_critical,
+        "buckling_moment_ft_lb": args.buckling_moment,
+        "thruster": {"peak_lb": THRUSTER_PEAK_LB, "rise_fraction": RISE_FRACTION,
+                     "station": "body, at the root of boom 1"},
+        "model_modes": args.model_modes,
+        "rigid_body": rigid,
+        "verdict": verdict,
+        "figures": [p.name for p in figures],
+    }
+    (out / "results.json").write_text(json.dumps(results, indent=2))
+    print(f"\nWrote {len(figures)} figures and results.json to {out}/ "
+          f"in {time.perf_counter() - started:.1f} s")
+    if args.show:
+        import subprocess
+        for path in figures:
+            subprocess.Popen(["xdg-open", str(path)])
+    return results
+
+
+def main(argv=None):
+    try:
+        args = parse_arguments(argv)
+        run(args)
+    except (ValueError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
