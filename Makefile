@@ -24,6 +24,8 @@ test-fast: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/modes.py
+	$(VENV)/bin/python benchmarks/frequency_response.py
+	$(VENV)/bin/python benchmarks/closed_loop.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

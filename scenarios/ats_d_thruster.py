@@ -14,7 +14,6 @@ satellite's own units.
 """
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -22,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from common import OneLineParser, open_figures, write_results
 from statespace import Satellite, natural_modes
 from statespace.finite_element import finite_element_modes
 from statespace.forced_response import PeriodicResponse, check_damping
@@ -32,13 +32,6 @@ from statespace.resonance import critical_damping_ratio, resonance_survey, thrus
 THRUSTER_PEAK_LB = 1e-6          # one micropound, Frisch section 6
 RISE_FRACTION = 1 / 3            # t1 = t2 / 3
 
-
-class OneLineParser(argparse.ArgumentParser):
-    """argparse that reports a bad option in one line."""
-
-    def error(self, message):
-        print(f"error: {message}", file=sys.stderr)
-        sys.exit(2)
 
 
 def parse_arguments(argv):
@@ -265,13 +258,11 @@ def run(args):
         "verdict": verdict,
         "figures": [p.name for p in figures],
     }
-    (out / "results.json").write_text(json.dumps(results, indent=2))
+    write_results(out / "results.json", results)
     print(f"\nWrote {len(figures)} figures and results.json to {out}/ "
           f"in {time.perf_counter() - started:.1f} s")
     if args.show:
-        import subprocess
-        for path in figures:
-            subprocess.Popen(["xdg-open", str(path)])
+        open_figures(figures)
     return results
 
 

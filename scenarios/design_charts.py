@@ -11,13 +11,12 @@ The given satellite (default ATS-D) is marked at its exact roots.  Writes
 PNG files and results.json to --out (default: out/design_charts).
 """
 
-import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from common import OneLineParser, open_figures, write_results
 from statespace import Satellite, natural_modes
 from statespace.design_charts import body_to_boom_pair_inertia_at_root, tip_to_boom_mass_at_root
 
@@ -26,11 +25,6 @@ WS_WB = (0.0, 1.0, 3.0, 10.0, 30.0, 100.0, np.inf)
 R_STAR = (0.001, 0.005, 0.010, 0.025, 0.050, 0.075, 0.100)
 IS_IB = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0, np.inf)
 
-
-class OneLineParser(argparse.ArgumentParser):
-    def error(self, message):
-        print(f"error: {message}", file=sys.stderr)
-        sys.exit(2)
 
 
 def _curve(ax, x, y, label):
@@ -113,12 +107,10 @@ def main(argv=None):
     results = {"satellite": sat.as_dict(), "ratios": vars(r),
                "symmetric_lambda_L0": sym.tolist(), "antisymmetric_lambda_L0": anti.tolist(),
                "figures": [p.name for p in figures]}
-    (out / "results.json").write_text(json.dumps(results, indent=2))
+    write_results(out / "results.json", results)
     print(f"wrote {len(figures)} charts and results.json to {out}/")
     if args.show:
-        import subprocess
-        for path in figures:
-            subprocess.Popen(["xdg-open", str(path)])
+        open_figures(figures)
     return 0
 
 

@@ -12,10 +12,15 @@ def truncation_error(satellite, output, input, band, modes, reference_modes=200,
                      static_correction=False, points=400):
     """Largest relative error of the N-mode response of one pair against a converged one.
 
+    The converged reference has `reference_modes` modes plus the static
+    correction of the modes above them.
+
     The error max |G_N / G_ref - 1| is taken on a log grid over `band`
     (rad/s) together with the reference's modal frequencies in the band.
     """
-    reference = plant(satellite, modes=reference_modes, zeta=zeta)
+    # the reference carries the static correction of its own truncated modes
+    reference = plant(satellite, modes=reference_modes, zeta=zeta, static_correction=True,
+                      reference_modes=max(1000, 5 * reference_modes))
     o, i = reference.output_labels.index(output), reference.input_labels.index(input)
     w_ref = np.sqrt(-np.asarray(reference.A)[1::2, 0::2].diagonal())
     grid = np.unique(np.concatenate([np.geomspace(band[0], band[1], points),

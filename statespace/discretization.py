@@ -13,7 +13,7 @@ without cancellation, so a slow mode stepped with a short h (w h ~ 1e-4)
 keeps full precision.  Every simulator of the project uses this function.
 """
 
-__all__ = ["discretize", "zoh_blocks"]
+__all__ = ["discretize", "zoh_blocks", "ModalStepper"]
 
 import control
 import numpy as np
@@ -73,7 +73,7 @@ def zoh_blocks(omega, zeta, dt):
     wd = w * np.sqrt(1 - z**2)
     a, c = z * w * dt, wd * dt
     decay = np.exp(-a)
-    cos, sin = np.cos(c), np.sin(c)
+    cos = np.cos(c)
     sinc = np.sin(c) / np.where(c == 0, 1.0, c)
     sinc = np.where(c == 0, 1.0, sinc)
     # (a/c) sin c = a * sinc(c)
@@ -126,3 +126,51 @@ def discretize(system, dt):
     return control.ss(ad, bd, system.C, system.D, dt, inputs=system.input_labels,
                       outputs=system.output_labels, states=system.state_labels,
                       name=f"{system.name}_discrete")
+
+
+class ModalStepper:
+    """The exact discrete update x_{k+1} = Ad x_k + Bd u_k, mode by mode (cost linear in modes).
+
+    Built from the same `zoh_blocks` as `discretize`; holds the state.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A continuous plant from `statespace.plant`.
+    dt : float
+        Step (s).
+    """
+
+    def __init__(self, system, dt):
+        omega, zeta = modal_parameters(system)
+        self.phi, gamma = zoh_blocks(omega, zeta, dt)
+        b = np.asarray(system.B, float)[1::2]            # (modes, inputs)
+        self.gamma_b_position = gamma[:, 0:1] * b
+        self.gamma_b_velocity = gamma[:, 1:2] * b
+        self.c_position = np.asarray(system.C, float)[:, 0::2]
+        self.c_velocity = np.asarray(system.C, float)[:, 1::2]
+        self.position = np.zeros(omega.size)
+        self.velocity = np.zeros(omega.size)
+
+    @property
+    def state(self):
+        """The state in the plant's order (q_1, dq_1, q_2, ...)."""
+        x = np.empty(2 * self.position.size)
+        x[0::2], x[1::2] = self.position, self.velocity
+        return x
+
+    @state.setter
+    def state(self, x):
+        x = np.asarray(x, float)
+        self.position, self.velocity = x[0::2].copy(), x[1::2].copy()
+
+    def output(self):
+        """y = C x."""
+        return self.c_position @ self.position + self.c_velocity @ self.velocity
+
+    def step(self, u):
+        """Advance one step with input `u` (shape (inputs,)) held over it."""
+        phi = self.phi
+        q, v = self.position, self.velocity
+        self.position = phi[:, 0, 0] * q + phi[:, 0, 1] * v + self.gamma_b_position @ u
+        self.velocity = phi[:, 1, 0] * q + phi[:, 1, 1] * v + self.gamma_b_velocity @ u

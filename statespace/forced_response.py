@@ -19,7 +19,6 @@ quadratically, and they carry no bending moment.
 
 __all__ = ["PeriodicResponse", "periodic_response", "check_damping"]
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

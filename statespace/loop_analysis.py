@@ -84,7 +84,9 @@ class LoopAnalysis:
     phase_margin_deg : float
         Smallest phase margin over the gain crossovers (inf if none).
     delay_margin_s : float
-        Smallest phase margin / crossover frequency (inf if none).
+        Smallest pure time delay that brings a gain crossover to -180
+        degrees: min over crossovers of ((phase + 180) mod 360) / w_c, in
+        radians per rad/s (inf if none).
     sensitivity_peak : float
         max |1 / (1 + L)| and `sensitivity_peak_omega` where it occurs.
     modal_margins : tuple of ModalMargin
@@ -177,7 +179,9 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
 
     gm = min((c.margin for c in phase_crossovers), key=abs, default=np.inf)
     pm = min((c.margin for c in gain_crossovers), default=np.inf)
-    delays = [np.radians(c.margin) / c.omega_rad_s for c in gain_crossovers if c.margin > 0]
+    # a delay only adds lag: at a crossover of phase p it reaches -180 degrees
+    # after a lag of (p + 180) mod 360
+    delays = [np.radians((c.phase_deg + 180.0) % 360.0) / c.omega_rad_s for c in gain_crossovers]
     dm = min(delays, default=np.inf)
 
     sensitivity = 1 / np.abs(1 + loop)

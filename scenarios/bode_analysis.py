@@ -1,0 +1,148 @@
+"""Bode analysis of ATS-D for attitude-control design.
+
+    python scenarios/bode_analysis.py [--out DIR] [--zeta Z] [--bandwidth W] [--satellite FILE.toml] [--show]
+
+Plots the plant's torque -> attitude and thruster -> root_moment_1 responses
+with 2, 6 and 20 flexible modes (exact modal evaluation on a grid that holds
+every mode and anti-resonance), and the loop of a PD attitude controller
+designed for the rigid inertia, with all its crossovers and margins.
+Writes the figures and results.json (poles, zeros, crossovers, margins) to
+--out (default: out/bode_analysis).
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from common import OneLineParser, open_figures, write_results
+from controllers.attitude import pd_controller
+from statespace import Satellite, natural_modes
+from statespace.bode import plot_bode
+from statespace.forced_response import check_damping
+from statespace.frequency_equation import BoomBoundary, family_roots
+from statespace.frequency_response import anti_resonances
+from statespace.loop_analysis import analyze_loop
+from statespace.plant import plant
+
+ORDERS = (2, 6, 20)
+
+
+
+def clamped_root_frequencies(satellite, count):
+    """One boom clamped at the root with its tip mass: the exact zeros of torque -> attitude."""
+    boundary = BoomBoundary("symmetric", satellite.tip_mass / satellite.boom_mass, math.inf)
+    return family_roots(boundary, count=count)**2 * satellite.frequency_scale
+
+
+def plot_loop(path, analysis, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (ax_mag, ax_phase) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    w, loop = analysis.omega, analysis.loop
+    ax_mag.loglog(w, np.abs(loop), lw=1, label="|L| = |K P|")
+    ax_mag.loglog(w, 1 / np.abs(1 + loop), lw=0.8, label="|S| = 1/|1 + L|")
+    ax_mag.axhline(1.0, color="k", lw=0.5)
+    phase = np.degrees(np.unwrap(np.angle(loop)))
+    ax_phase.semilogx(w, phase, lw=1)
+    for c in analysis.gain_crossovers:
+        ax_mag.plot(c.omega_rad_s, 1.0, "ro", ms=3)
+    for c in analysis.phase_crossovers:
+        ax_mag.plot(c.omega_rad_s, c.gain, "bs", ms=3)
+    ax_mag.set_ylabel("magnitude")
+    ax_phase.set_ylabel("phase of L (deg)")
+    ax_phase.set_xlabel("frequency (rad/s)")
+    ax_mag.legend(fontsize=7)
+    ax_mag.grid(True, which="both", lw=0.3)
+    ax_phase.grid(True, which="both", lw=0.3)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = OneLineParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default="out/bode_analysis", help="output folder (default: %(default)s)")
+    parser.add_argument("--zeta", type=float, default=1e-3, help="modal damping ratio (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=float, default=0.003,
+                        help="rigid-body closed-loop bandwidth of the PD controller, rad/s (default: %(default)s)")
+    parser.add_argument("--satellite", metavar="FILE.toml", help="satellite (default: ATS-D)")
+    parser.add_argument("--show", action="store_true", help="open the figures when done")
+    args = parser.parse_args(argv)
+    try:
+        check_damping(args.zeta, 1)
+        if not (math.isfinite(args.bandwidth) and args.bandwidth > 0):
+            raise ValueError(f"--bandwidth must be > 0 rad/s, got {args.bandwidth}")
+        sat = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
+    except (ValueError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    u = sat.unit_system
+    plants = {f"{n} modes": plant(sat, modes=n, zeta=args.zeta, name=f"plant_{n}") for n in ORDERS}
+    full = plants[f"{ORDERS[-1]} modes"]
+    modes = natural_modes(sat, ORDERS[-1])
+    band = (0.1 * modes.omega_rad_s[0], 1.5 * modes.omega_rad_s[-1])
+    figures = []
+    path = out / "bode_torque_attitude.png"
+    plot_bode(plants, "attitude", "torque", path, band=band, rigid_inertia=sat.total_inertia,
+              title=f"{sat.name}: torque ({u.moment}) -> attitude (rad), zeta = {args.zeta:g}")
+    figures.append(path)
+    path = out / "bode_thruster_root_moment.png"
+    plot_bode(plants, "root_moment_1", "thruster", path, band=band,
+              title=f"{sat.name}: thruster ({u.force}) -> root moment of boom 1 ({u.moment})")
+    figures.append(path)
+
+    controller = pd_controller(sat.total_inertia, args.bandwidth, 0.7)
+    analysis = analyze_loop(full, controller, "attitude", "torque", band=band)
+    path = out / "loop_pd_attitude.png"
+    plot_loop(path, analysis, f"{sat.name}: PD attitude loop, rigid bandwidth {args.bandwidth:g} rad/s, "
+                              f"{ORDERS[-1]} modes")
+    figures.append(path)
+
+    anti = modes.family == "antisymmetric"
+    zeros = anti_resonances(full, "attitude", "torque")
+    clamped = clamped_root_frequencies(sat, zeros.size)
+    print(f"{sat.name}: torque -> attitude, {ORDERS[-1]} flexible modes, zeta = {args.zeta:g}")
+    print(f"  poles (antisymmetric modes), rad/s: {np.array2string(modes.omega_rad_s[anti], precision=5)}")
+    print(f"  zeros (anti-resonances), rad/s:     {np.array2string(zeros, precision=5)}")
+    print(f"  clamped-root boom frequencies:      {np.array2string(clamped, precision=5)}")
+    print(f"PD controller, rigid bandwidth {args.bandwidth:g} rad/s, damping 0.7:")
+    for c in analysis.gain_crossovers:
+        print(f"  gain crossover  {c.omega_rad_s:10.5g} rad/s: phase {c.phase_deg:8.2f} deg, margin {c.margin:7.2f} deg")
+    for c in analysis.phase_crossovers:
+        print(f"  phase crossover {c.omega_rad_s:10.5g} rad/s: |L| {c.gain:10.4g}, margin {c.margin:7.2f} dB")
+    print(f"  gain margin {analysis.gain_margin_db:.3g} dB, phase margin {analysis.phase_margin_deg:.3g} deg, "
+          f"delay margin {analysis.delay_margin_s:.4g} s, peak |S| {analysis.sensitivity_peak:.3g} "
+          f"at {analysis.sensitivity_peak_omega:.4g} rad/s; closed loop "
+          f"{'stable' if analysis.closed_loop_stable else 'UNSTABLE'} (eigenvalues)")
+    results = {
+        "satellite": sat.as_dict(), "zeta": args.zeta, "orders": list(ORDERS),
+        "poles_rad_s": {"symmetric": modes.omega_rad_s[~anti].tolist(),
+                        "antisymmetric": modes.omega_rad_s[anti].tolist()},
+        "zeros_torque_attitude_rad_s": zeros.tolist(),
+        "clamped_root_frequencies_rad_s": clamped.tolist(),
+        "controller": {"type": "PD with filtered derivative", "bandwidth_rad_s": args.bandwidth,
+                       "damping": 0.7, "inertia": sat.total_inertia},
+        "gain_crossovers": [vars(c) for c in analysis.gain_crossovers],
+        "phase_crossovers": [vars(c) for c in analysis.phase_crossovers],
+        "gain_margin_db": analysis.gain_margin_db, "phase_margin_deg": analysis.phase_margin_deg,
+        "delay_margin_s": analysis.delay_margin_s, "sensitivity_peak": analysis.sensitivity_peak,
+        "sensitivity_peak_rad_s": analysis.sensitivity_peak_omega,
+        "modal_margins": [vars(m) for m in analysis.modal_margins],
+        "closed_loop_stable": analysis.closed_loop_stable,
+        "figures": [p.name for p in figures],
+    }
+    write_results(out / "results.json", results)
+    print(f"wrote {len(figures)} figures and results.json to {out}/")
+    if args.show:
+        open_figures(figures)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

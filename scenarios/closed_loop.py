@@ -1,0 +1,178 @@
+"""ATS-D under attitude control: holding attitude against the thruster disturbance, and a small slew.
+
+    python scenarios/closed_loop.py [--out DIR] [--modes N] [--zeta Z] [--bandwidth W]
+        [--slew RAD] [--hours H] [--satellite FILE.toml] [--show]
+
+The PD controller is designed for the rigid inertia only and flown against
+the flexible plant (N modes).  Its torque command drives a pulse-width
+pulse-frequency modulator and a pair of on-off thrusters; the ATS-D
+microthruster (1 micropound triangular wave at the first antisymmetric
+period) disturbs the body at the root of boom 1.  The plant steps with its
+exact zero-order-hold update.  Writes plots and results.json (peak root
+moments, settling time, fuel as total impulse, firing count) to --out
+(default out/closed_loop).
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from common import OneLineParser, open_figures, write_results
+from controllers.attitude import LinearController, discrete_controller, pd_controller
+from controllers.closed_loop import ClosedLoop
+from controllers.sensors import Sensor
+from controllers.thrusters import OnOffThruster, PWPFModulator, TriangularIntensity, saturation
+from statespace import Satellite, natural_modes
+from statespace.forced_response import check_damping
+from statespace.plant import plant
+
+DT = 0.1                       # s, controller and plant step
+DISTURBANCE_PEAK = 1e-6        # force unit (lb for ATS-D): Frisch's microthruster
+PWPF = dict(gain=4.5, time_constant_s=1.0, on_threshold=0.45, hysteresis=0.36)
+
+
+
+class TorqueToCommand:
+    """Normalize the controller's torque by the thrusters' torque, saturated to [-1, 1]."""
+
+    def __init__(self, max_torque):
+        self.max_torque = max_torque
+
+    def step(self, dt, signals):
+        return {"command": saturation(signals["torque_command"] / self.max_torque, 1.0)}
+
+
+def settling_time(t, error, band):
+    """First time after which |error| stays within `band` (inf if never)."""
+    outside = np.nonzero(np.abs(error) > band)[0]
+    if outside.size == 0:
+        return 0.0
+    if outside[-1] == error.size - 1:
+        return math.inf
+    return float(t[outside[-1] + 1])
+
+
+def fly(g, sat, args, slew):
+    thruster_torque = args.max_torque
+    disturbance_period = float(natural_modes(sat, 2).period_s[1])      # first antisymmetric mode
+    controller = discrete_controller(pd_controller(sat.total_inertia, args.bandwidth, 0.7), DT)
+    thrusters = OnOffThruster(thrust=thruster_torque / (2 * max(sat.body_radius, 1e-9)),
+                              min_on_time_s=0.05, lever_arm=2 * max(sat.body_radius, 1e-9),
+                              sample_time_s=DT, output="torque")
+    blocks = [
+        TriangularIntensity(DISTURBANCE_PEAK, disturbance_period / 3, disturbance_period, output="thruster"),
+        Sensor("attitude", noise_std=args.sensor_noise, seed=1),
+        LinearController(controller, measurement="measured_attitude",
+                         reference=(lambda t: slew) if slew else None, output="torque_command"),
+        TorqueToCommand(thruster_torque),
+        PWPFModulator(**PWPF),
+        thrusters,
+    ]
+    loop = ClosedLoop(g, DT, blocks, record=["attitude", "rate", "torque", "firing", "thruster",
+                                             "root_moment_1", "root_moment_2", "tip_deflection_1"])
+    steps = int(args.hours * 3600 / DT)
+    result = loop.run(steps)
+    # settled: within twice the modulator's dead band seen as attitude error
+    # (Km E = U_on with E = Kp error / max torque), or 10% of the slew
+    kp = sat.total_inertia * args.bandwidth**2
+    dead_band = PWPF["on_threshold"] / PWPF["gain"] * thruster_torque / kp
+    band = max(0.1 * abs(slew), 2 * dead_band)
+    return result, {
+        "slew_rad": slew,
+        "duration_s": steps * DT,
+        "peak_root_moment_1": float(np.max(np.abs(result["root_moment_1"]))),
+        "peak_root_moment_2": float(np.max(np.abs(result["root_moment_2"]))),
+        "peak_attitude_error_rad": float(np.max(np.abs(result["attitude"] - slew))),
+        "settling_time_s": settling_time(result.time, result["attitude"] - slew, band),
+        "settling_band_rad": band,
+        "total_impulse": thrusters.impulse,
+        "firing_count": thrusters.firings,
+        "disturbance_period_s": disturbance_period,
+    }
+
+
+def plot(path, result, title, units):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t = result.time / 3600
+    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
+    axes[0].plot(t, result["attitude"], lw=0.8)
+    axes[0].set_ylabel("attitude (rad)")
+    axes[1].plot(t, result["rate"], lw=0.8)
+    axes[1].set_ylabel("rate (rad/s)")
+    axes[2].step(t, result["firing"], lw=0.5, where="post")
+    axes[2].set_ylabel("firing")
+    axes[3].plot(t, result["root_moment_1"], lw=0.6, label="boom 1")
+    axes[3].plot(t, result["root_moment_2"], lw=0.6, label="boom 2")
+    axes[3].set_ylabel(f"root moment ({units.moment})")
+    axes[3].legend(fontsize=7)
+    axes[3].set_xlabel("time (h)")
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = OneLineParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default="out/closed_loop", help="output folder (default: %(default)s)")
+    parser.add_argument("--modes", type=int, default=10, help="flexible modes in the plant (default: %(default)s)")
+    parser.add_argument("--zeta", type=float, default=1e-3, help="modal damping ratio (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=float, default=0.002,
+                        help="rigid-body closed-loop bandwidth, rad/s (default: %(default)s)")
+    parser.add_argument("--max-torque", type=float, default=1e-4,
+                        help="torque of the control thruster pair, satellite units (default: %(default)s)")
+    parser.add_argument("--slew", type=float, default=5e-3, help="slew angle, rad (default: %(default)s)")
+    parser.add_argument("--sensor-noise", type=float, default=1e-6,
+                        help="attitude sensor noise, rad (default: %(default)s)")
+    parser.add_argument("--hours", type=float, default=3.0, help="simulated time per run (default: %(default)s)")
+    parser.add_argument("--satellite", metavar="FILE.toml", help="satellite (default: ATS-D)")
+    parser.add_argument("--show", action="store_true", help="open the figures when done")
+    args = parser.parse_args(argv)
+    try:
+        check_damping(args.zeta, 1)
+        for name in ("bandwidth", "max_torque", "hours"):
+            value = getattr(args, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"--{name.replace('_', '-')} must be > 0, got {value}")
+        if args.modes < 0:
+            raise ValueError(f"--modes must be >= 0, got {args.modes}")
+        sat = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
+    except (ValueError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    g = plant(sat, modes=args.modes, zeta=args.zeta)
+    runs = {}
+    figures = []
+    for label, slew in (("hold", 0.0), ("slew", args.slew)):
+        result, summary = fly(g, sat, args, slew)
+        runs[label] = summary
+        path = out / f"closed_loop_{label}.png"
+        plot(path, result, f"{sat.name}: {label} ({'slew ' + format(slew, 'g') + ' rad, ' if slew else ''}"
+                           f"PD {args.bandwidth:g} rad/s on the rigid inertia, {args.modes} modes, "
+                           f"PWPF thrusters)", sat.unit_system)
+        figures.append(path)
+        print(f"{label:>5}: peak root moment {summary['peak_root_moment_1']:.3e} / "
+              f"{summary['peak_root_moment_2']:.3e} {sat.unit_system.moment}, "
+              f"settling {summary['settling_time_s']:.0f} s, impulse {summary['total_impulse']:.3e} "
+              f"{sat.unit_system.force} s, {summary['firing_count']} firings")
+    results = {"satellite": sat.as_dict(), "modes": args.modes, "zeta": args.zeta, "dt_s": DT,
+               "controller": {"type": "PD, Tustin", "bandwidth_rad_s": args.bandwidth, "damping": 0.7},
+               "pwpf": PWPF, "max_torque": args.max_torque, "runs": runs,
+               "figures": [p.name for p in figures]}
+    write_results(out / "results.json", results)
+    print(f"wrote {len(figures)} figures and results.json to {out}/")
+    if args.show:
+        open_figures(figures)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
