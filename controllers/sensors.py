@@ -56,3 +56,23 @@ class Sensor:
 
     def step(self, dt, inputs):
         return {self.output: self.measure(inputs[self.input])}
+
+    def as_nlsys(self, dt, steps, name="sensor"):
+        """A discrete `control.nlsys` (sample time `dt`) over `steps` samples.
+
+        The noise sequence is drawn once from the seeded generator, so the
+        output at sample k is the same however often python-control
+        evaluates it, and equal to the k-th ``step`` after ``reset()``.
+        """
+        import control
+        rng = np.random.default_rng(self.seed)
+        noise = self.noise_std * rng.standard_normal(int(steps)) if self.noise_std else np.zeros(int(steps))
+
+        def output(t, x, u, params):
+            k = min(int(round(t / dt)), noise.size - 1)
+            value = float(u[0]) + self.bias + noise[k]
+            if self.quantization:
+                value = self.quantization * round(value / self.quantization)
+            return np.array([value])
+
+        return control.nlsys(None, output, inputs=[self.input], outputs=[self.output], dt=dt, name=name)

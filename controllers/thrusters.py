@@ -16,7 +16,7 @@ names for python-control.
 """
 
 __all__ = ["TriangularIntensity", "SchmittTrigger", "PWPFModulator", "OnOffThruster", "saturation",
-           "pwpf_duty_cycle"]
+           "pwpf_duty_cycle", "discrete_nlsys"]
 
 import math
 
@@ -35,6 +35,46 @@ def _positive(name, value, allow_zero=False):
 def saturation(value, limit):
     """`value` clipped to [-limit, limit]."""
     return min(max(value, -limit), limit)
+
+
+def discrete_nlsys(model, state_names, dt, name):
+    """A discrete `control.nlsys` (sample time `dt`) of a model with ``step(dt, inputs)``.
+
+    The model's memory is the tuple of attributes `state_names`; the update
+    and output functions restore it from x, take one step on a copy, and
+    return the new memory or the step's output, so the nlsys follows exactly
+    the same equations as ``step``.
+    """
+    import copy
+
+    def restored(x):
+        twin = copy.deepcopy(model)
+        for attribute, value in zip(state_names, x):
+            _set_path(twin, attribute, float(value))
+        return twin
+
+    def update(t, x, u, params):
+        twin = restored(x)
+        twin.step(dt, {model.input: float(u[0])})
+        return np.array([_get_path(twin, a) for a in state_names])
+
+    def output(t, x, u, params):
+        return np.array([restored(x).step(dt, {model.input: float(u[0])})[model.output]])
+
+    return control.nlsys(update, output, inputs=[model.input], outputs=[model.output],
+                         states=list(state_names), dt=dt, name=name)
+
+
+def _get_path(obj, path):
+    for part in path.split(".")[:-1]:
+        obj = getattr(obj, part)
+    return getattr(obj, path.split(".")[-1])
+
+
+def _set_path(obj, path, value):
+    for part in path.split(".")[:-1]:
+        obj = getattr(obj, part)
+    setattr(obj, path.split(".")[-1], value)
 
 
 class TriangularIntensity:
@@ -122,18 +162,7 @@ class SchmittTrigger:
 
     def as_nlsys(self, dt, name="schmitt_trigger"):
         """A discrete `control.nlsys` (sample time `dt`): state = the relay output."""
-        trigger = SchmittTrigger(self.on_threshold, self.hysteresis)
-
-        def update(t, x, u, params):
-            trigger.state = float(x[0])
-            return np.array([trigger.update(float(u[0]))])
-
-        def output(t, x, u, params):
-            trigger.state = float(x[0])
-            return np.array([trigger.update(float(u[0]))])
-
-        return control.nlsys(update, output, inputs=[self.input], outputs=[self.output], states=1, dt=dt,
-                             name=name)
+        return discrete_nlsys(self, ("state",), dt, name)
 
 
 class PWPFModulator:
@@ -169,6 +198,10 @@ class PWPFModulator:
         target = self.gain * (inputs[self.input] - firing)
         self.filter = target + (self.filter - target) * math.exp(-dt / self.time_constant_s)
         return {self.output: firing}
+
+    def as_nlsys(self, dt, name="pwpf"):
+        """A discrete `control.nlsys` (sample time `dt`): states filter and trigger output."""
+        return discrete_nlsys(self, ("filter", "trigger.state"), dt, name)
 
 
 def pwpf_duty_cycle(command, gain, time_constant_s, on_threshold, hysteresis):
@@ -248,3 +281,10 @@ class OnOffThruster:
             mean = target + (start - target) * self.rise / dt * (1 - decay)
         self.impulse += abs(mean) * dt
         return {self.output: mean * self.lever_arm}
+
+    def as_nlsys(self, dt, name="thruster"):
+        """A discrete `control.nlsys` (sample time `dt`): states level, on-time and force.
+
+        Its output is the mean force (times the lever arm) over each step.
+        """
+        return discrete_nlsys(self, ("level", "on_for", "force"), dt, name)

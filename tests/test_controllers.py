@@ -477,3 +477,53 @@ def test_schmitt_trigger_as_nlsys_matches_step():
     expected = [trigger.step(dt, {"command": v})["firing"] for v in ramp]
     np.testing.assert_array_equal(np.ravel(response.outputs), expected)
     assert set(expected) == {-1.0, 0.0, 1.0}
+
+
+# ---------------------------------------------------------------------------
+# python-control forms of the nonlinear models follow their step() exactly
+# ---------------------------------------------------------------------------
+
+def _step_sequence(model, dt, inputs):
+    model.reset()
+    return np.array([model.step(dt, {model.input: u})[model.output] for u in inputs])
+
+
+@pytest.mark.parametrize("make", [
+    lambda: PWPFModulator(4.5, 0.5, 0.45, 0.36),
+    lambda: OnOffThruster(2.0, min_on_time_s=0.3, rise_time_constant_s=0.2, lever_arm=1.5),
+])
+def test_nonlinear_models_as_nlsys_match_step(make):
+    """control.input_output_response of as_nlsys(dt) reproduces the step() sequence exactly."""
+    dt = 0.1
+    t = np.arange(120) * dt
+    command = 0.8 * np.sin(0.4 * t) + 0.1
+    if isinstance(make(), OnOffThruster):
+        command = np.sign(np.round(np.sin(0.7 * t)))
+    model = make()
+    expected = _step_sequence(model, dt, command)
+    response = control.input_output_response(make().as_nlsys(dt), T=t, U=command)
+    np.testing.assert_allclose(response.outputs, expected, rtol=0, atol=1e-15)
+
+
+def test_sensor_as_nlsys_matches_step():
+    """Same seed, same noise: the nlsys output at sample k equals the k-th step()."""
+    dt, n = 0.5, 50
+    t = np.arange(n) * dt
+    truth = 1e-3 * np.cos(t)
+    sensor = Sensor("attitude", bias=2e-5, noise_std=1e-5, quantization=1e-6, seed=11)
+    expected = _step_sequence(sensor, dt, truth)
+    response = control.input_output_response(sensor.as_nlsys(dt, n), T=t, U=truth)
+    np.testing.assert_allclose(response.outputs, expected, rtol=0, atol=1e-18)
+
+
+def test_notch_attenuates_its_mode_and_passes_elsewhere():
+    """F(j w_n) = depth at the notch centre; |F| -> 1 a decade away (hand evaluation of the
+    biquad (s^2 + 2 d z w s + w^2) / (s^2 + 2 z w s + w^2))."""
+    from controllers.attitude import structural_filter
+    w_n = 0.0911
+    f = structural_filter(notches=[w_n], notch_width=0.5, notch_depth=0.02)
+    assert abs(f(1j * w_n)) == pytest.approx(0.02, rel=1e-9)
+    assert abs(f(1j * w_n / 10)) == pytest.approx(1.0, abs=0.02)
+    assert abs(f(1j * w_n * 10)) == pytest.approx(1.0, abs=0.02)
+    low = structural_filter(rolloff_rad_s=1.0, rolloff_damping=0.7)
+    assert abs(low(1j * 1.0)) == pytest.approx(1 / (2 * 0.7), rel=1e-12)
