@@ -13,12 +13,8 @@ Printed as steps per second and as ratios to the floor (target: the
 simulator within 3 times the floor).  BLAS pinned to one thread.
 """
 
-import os
+from timing import best_of  # importing timing pins BLAS to one thread
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-import time  # noqa: E402
 import warnings  # noqa: E402
 
 import control  # noqa: E402
@@ -31,14 +27,6 @@ from statespace import Satellite, discretize, plant  # noqa: E402
 
 DT = 0.1
 
-
-def best_of(function, repeats=5):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main():

@@ -12,12 +12,8 @@ Prints, measured in this run:
   (target: cost at most linear in the number of modes).
 """
 
-import os
+from timing import best_of  # importing timing pins BLAS to one thread
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-import time  # noqa: E402
 import warnings  # noqa: E402
 
 import control  # noqa: E402
@@ -26,14 +22,6 @@ import numpy as np  # noqa: E402
 from statespace import Satellite, discretize, frequency_response, plant  # noqa: E402
 from statespace.discretization import ModalStepper  # noqa: E402
 
-
-def best_of(function, repeats=5):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def main():

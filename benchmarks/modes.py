@@ -13,34 +13,14 @@ Prints, measured in this run (median of repeated timings):
 BLAS is pinned to one thread: the machines are shared, and threading adds noise.
 """
 
-import os
+from timing import median_time  # noqa: E402  (importing timing pins BLAS to one thread)
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-import statistics  # noqa: E402
-import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from statespace import Satellite, natural_modes  # noqa: E402
 from statespace.finite_element import finite_element_modes  # noqa: E402
 
-
-def median_time(function, repeats=7, number=None):
-    """Median wall time of one call, in seconds."""
-    function()
-    if number is None:
-        start = time.perf_counter()
-        function()
-        number = max(1, int(0.05 / max(time.perf_counter() - start, 1e-6)))
-    samples = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(number):
-            function()
-        samples.append((time.perf_counter() - start) / number)
-    return statistics.median(samples)
 
 
 def family_errors(sat, exact, fe, per_family):
