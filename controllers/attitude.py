@@ -17,17 +17,14 @@ at the sample time, optionally with one sample of computational delay.
 __all__ = ["pd_gains", "pid_gains", "pd_controller", "pid_controller", "structural_filter",
            "discrete_controller", "LinearController"]
 
-import math
 
 import control
 import numpy as np
 
+from statespace.validation import positive_number
 
-def _positive(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) \
-            or not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
+
+_positive = positive_number
 
 
 def pd_gains(inertia, bandwidth_rad_s, damping=0.7):

@@ -23,13 +23,10 @@ import math
 import control
 import numpy as np
 
+from statespace.validation import positive_number
 
-def _positive(name, value, allow_zero=False):
-    ok = isinstance(value, (int, float, np.floating)) and not isinstance(value, bool) \
-        and math.isfinite(value) and (value >= 0 if allow_zero else value > 0)
-    if not ok:
-        raise ValueError(f"{name} must be a finite number {'>= 0' if allow_zero else '> 0'}, got {value!r}")
-    return float(value)
+
+_positive = positive_number
 
 
 def saturation(value, limit):

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .validation import count_at_least, positive_number
+
 
 @dataclass(frozen=True)
 class FourierSeries:
@@ -63,16 +65,11 @@ class FourierSeries:
 
 
 def _check_positive(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
+    return positive_number(name, value)
 
 
 def _check_harmonics(harmonics):
-    if isinstance(harmonics, bool) or not isinstance(harmonics, (int, np.integer)) or harmonics < 1:
-        raise ValueError(f"harmonics must be an integer >= 1, got {harmonics!r}")
-    return int(harmonics)
+    return count_at_least("harmonics", harmonics)
 
 
 def triangular_wave(peak, rise_time_s, period_s, harmonics=60):

@@ -51,6 +51,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .validation import count_at_least
+
 FAMILIES = ("symmetric", "antisymmetric")
 
 
@@ -493,8 +495,7 @@ def family_roots(boundary, count=None, upper=None):
     if (count is None) == (upper is None):
         raise ValueError("give exactly one of count or upper")
     if count is not None:
-        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
-            raise ValueError(f"count must be an integer >= 1, got {count!r}")
+        count = count_at_least("count", count)
         upper = (count + 2) * np.pi
         while roots_below(upper, boundary) < count:
             upper *= 1.5

@@ -24,6 +24,7 @@ import numpy as np
 
 from .frequency_equation import BoomBoundary, family_roots, mode_coefficients, roots_below
 from .mode_shapes import basis_gram_matrix, shape_derivatives
+from .validation import count_at_least
 
 SYMMETRIC, ANTISYMMETRIC = "symmetric", "antisymmetric"
 TRANSLATION, ROTATION = "translation", "rotation"
@@ -43,9 +44,7 @@ def boom_boundary(satellite, family):
 
 
 def _check_count(count):
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
-        raise ValueError(f"count must be an integer >= 1 (number of flexible modes), got {count!r}")
-    return int(count)
+    return count_at_least("count", count, 1, "number of flexible modes")
 
 
 class NaturalModes:

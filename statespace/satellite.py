@@ -16,6 +16,7 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 from .units import SI, unit_system
+from .validation import positive_number
 
 
 @dataclass(frozen=True)
@@ -54,15 +55,7 @@ _PARAMETERS = (
 
 
 def _check_parameter(name, value, may_be_zero, unit):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{name} must be a real number in {unit}, got {value!r}")
-    value = float(value)
-    accepted = "[0, inf)" if may_be_zero else "(0, inf)"
-    if not math.isfinite(value) or value < 0 or (value == 0 and not may_be_zero):
-        raise ValueError(
-            f"{name} = {value!r} {unit} is out of range: accepted range is "
-            f"{accepted} {unit}, finite")
-    return value
+    return positive_number(name, value, allow_zero=may_be_zero, unit=unit)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,32 @@
+"""Checks of scalar parameters, with messages that name the quantity, its value and the accepted range."""
+
+__all__ = ["positive_number", "count_at_least"]
+
+import math
+import numbers
+
+
+def positive_number(name, value, allow_zero=False, unit=""):
+    """`value` as a float if it is a finite real number > 0 (>= 0 with `allow_zero`).
+
+    Raises
+    ------
+    ValueError
+        Naming `name`, the value and the accepted range.
+    """
+    unit = f" {unit}" if unit else ""
+    accepted = "[0, inf)" if allow_zero else "(0, inf)"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a real number in {accepted}{unit}, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+        raise ValueError(f"{name} = {value!r}{unit} is out of range: accepted range is {accepted}{unit}, finite")
+    return value
+
+
+def count_at_least(name, value, minimum=1, what=""):
+    """`value` as an int if it is an integer >= `minimum` (bools are refused)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        detail = f" ({what})" if what else ""
+        raise ValueError(f"{name} must be an integer >= {minimum}{detail}, got {value!r}")
+    return int(value)
