@@ -53,3 +53,11 @@ def test_bad_options_one_line(args):
     result = run(*args)
     assert result.returncode != 0
     assert "Traceback" not in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_results_are_strict_json(results):
+    """No Infinity or NaN tokens (RFC 8259): strict parsers elsewhere must read results.json."""
+    _, out = results
+    def refuse(token):
+        raise ValueError(f"non-standard JSON token {token}")
+    json.loads((out / "results.json").read_text(), parse_constant=refuse)
