@@ -26,6 +26,8 @@ bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/modes.py
 	$(VENV)/bin/python benchmarks/frequency_response.py
 	$(VENV)/bin/python benchmarks/closed_loop.py
+	$(VENV)/bin/python benchmarks/cosim.py
+	$(VENV)/bin/python benchmarks/native_fmu.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

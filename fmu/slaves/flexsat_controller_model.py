@@ -1,0 +1,142 @@
+"""The flexsat controller FMU: the discrete PD attitude controller of `controllers.attitude`.
+
+FMI 2.0 co-simulation slave (pythonfmu).  The continuous PD law designed for
+the rigid inertia (`controllers.attitude.pd_controller`: Kp = J w_c^2,
+Kd = 2 zeta_c J w_c, derivative filtered at ``derivative_filter`` w_c) is
+mapped to discrete time with Tustin at the sample time ``dt``
+(`controllers.attitude.discrete_controller`).  Parameters ``inertia``
+(kg m^2, default the ATS-D total inertia), ``bandwidth`` (rad/s, default
+0.002), ``damping`` (0.7), ``derivative_filter`` (10), ``dt`` (s, 0.1).
+
+Input ``attitude`` (rad) and ``attitude_reference`` (rad, default 0);
+output ``torque`` (N m) = -K (attitude - attitude_reference): negative
+feedback.  The controller has direct feed-through (its D is not zero): the
+torque is computed from the controller state and the current inputs, so a
+Gauss-Seidel master sets the attitude, reads the torque, then steps.  Each
+``do_step`` advances exactly one sample: the communication step must equal
+``dt`` (otherwise fmi2Error).
+"""
+
+import importlib
+import math
+
+import numpy as np
+from pythonfmu import Fmi2Slave
+
+
+def _bundled(package):
+    """`package` as bundled with this FMU (``<package>__<tag>``), or the installed one at build time."""
+    tag = __name__.rpartition(".")[2].partition("__")[2]
+    top, dot, rest = package.partition(".")
+    return importlib.import_module(f"{top}__{tag}{dot}{rest}" if tag else package)
+
+
+support = _bundled("flexsat_fmu_support")
+statespace = _bundled("statespace")
+attitude = _bundled("controllers.attitude")
+Variable = support.Variable
+
+MODEL = "FlexsatController"
+STEP_TOLERANCE = 1e-9     # relative: |h - dt| <= this * dt
+
+PARAMETERS = ("inertia", "bandwidth", "damping", "derivative_filter", "dt")
+INPUTS = ("attitude", "attitude_reference")
+VARIABLES = (
+    Variable("inertia", "parameter", "rigid inertia J the gains are designed for (kg m^2; default the "
+             "ATS-D total inertia)", unit="kg.m2", start=statespace.Satellite.ats_d().to_si().total_inertia,
+             minimum=0.0),
+    Variable("bandwidth", "parameter", "closed-loop natural frequency w_c of the rigid design (rad/s)",
+             unit="rad/s", start=0.002, minimum=0.0),
+    Variable("damping", "parameter", "closed-loop damping ratio zeta_c of the rigid design", unit="1",
+             start=0.7, minimum=0.0),
+    Variable("derivative_filter", "parameter", "derivative filter corner as a multiple of w_c", unit="1",
+             start=10.0, minimum=0.0),
+    Variable("dt", "parameter", "sample time of the Tustin discretization; the communication step (s)",
+             unit="s", start=0.1, minimum=0.0),
+    Variable("attitude", "input", "measured attitude of the body", unit="rad", start=0.0),
+    Variable("attitude_reference", "input", "commanded attitude", unit="rad", start=0.0),
+    Variable("torque", "output", "commanded torque on the body, -K (attitude - attitude_reference)",
+             unit="N.m", depends_on=INPUTS, initial_depends_on=INPUTS + PARAMETERS),
+)
+
+
+def build_controller(values):
+    """(A, B, C, D) of the discrete controller for parameter `values`; ValueError names a bad one."""
+    for name, unit in (("inertia", "kg m^2"), ("bandwidth", "rad/s"), ("damping", "1"),
+                       ("derivative_filter", "1"), ("dt", "s")):
+        support.finite(name, values[name], unit, low=0.0, low_open=True, high=None)
+    continuous = attitude.pd_controller(values["inertia"], values["bandwidth"], values["damping"],
+                                        derivative_filter=values["derivative_filter"])
+    system = attitude.discrete_controller(continuous, values["dt"])
+    return (np.ascontiguousarray(system.A, dtype=float), np.asarray(system.B, dtype=float)[:, 0].copy(),
+            np.asarray(system.C, dtype=float)[0].copy(), float(np.asarray(system.D)[0, 0]))
+
+
+@support.standard_slave(MODEL)
+class FlexsatController(Fmi2Slave):
+    author = "flexsat"
+    description = "Discrete (Tustin) PD attitude controller designed for the rigid inertia"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.matrices = None            # (A, B, C, D) of the discrete controller
+        self.built_from = None
+        self.xc = None                  # controller state, None before initialization
+        support.init_slave(self, VARIABLES, self._output)
+
+    def to_xml(self, model_options=None):
+        """The complete model description (runs at build time)."""
+        root = super().to_xml(model_options or {})
+        return support.model_description(root, VARIABLES, type(self).description, default_step=0.1)
+
+    @support.guarded()
+    def exit_initialization_mode(self):
+        support.refuse_in_error(self, "exit initialization mode")
+        self._build()
+        self.xc = np.zeros(self.matrices[0].shape[0])
+        self.phase = "step"
+
+    @support.guarded(default=lambda t, h: False)
+    def do_step(self, current_time, step_size):
+        support.require_step_phase(self)
+        dt = self.values["dt"]
+        if not (math.isfinite(step_size) and abs(step_size - dt) <= STEP_TOLERANCE * dt):
+            raise ValueError(f"communicationStepSize = {step_size!r} s must equal the controller's sample "
+                             f"time dt = {dt!r} s: each doStep advances exactly one sample")
+        a, b, _, _ = self.matrices
+        self.xc = a @ self.xc + b * self._error()
+        self.time = float(current_time) + step_size
+        return True
+
+    @support.guarded(default=lambda: {"invalid": "the FMU state could not be taken"})
+    def _get_fmu_state(self):
+        return support.base_state(self, MODEL, x=None if self.xc is None else self.xc.tolist())
+
+    @support.guarded()
+    def _set_fmu_state(self, state):
+        support.restore_base(self, state, MODEL)
+        if state["x"] is None:
+            self.xc = None
+            return
+        self._build()
+        xc = np.array(state["x"], dtype=float)
+        if xc.shape != (self.matrices[0].shape[0],):
+            raise ValueError(f"the state has {xc.size} controller states, the controller "
+                             f"{self.matrices[0].shape[0]}")
+        self.xc = xc
+
+    def _build(self):
+        parameters = tuple(self.values[name] for name in PARAMETERS)
+        if self.matrices is None or parameters != self.built_from:
+            self.matrices = build_controller(self.values)
+            self.built_from = parameters
+
+    def _error(self):
+        return self.values["attitude"] - self.values["attitude_reference"]
+
+    def _output(self, name):
+        # direct feed-through: the torque of the current state and the current inputs
+        self._build()
+        _, _, c, d = self.matrices
+        state = self.xc if self.xc is not None else np.zeros(c.size)
+        return float(-(c @ state + d * self._error()))

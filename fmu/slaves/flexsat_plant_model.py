@@ -1,0 +1,168 @@
+"""The flexsat plant FMU: the truncated modal model of a double-beam satellite, stepped exactly.
+
+FMI 2.0 co-simulation slave (pythonfmu).  Parameters are the satellite's
+physical quantities in SI (defaults: ATS-D, ``Satellite.ats_d().to_si()``),
+the number of flexible modes ``n_modes`` (default 10) and their viscous
+damping ratio ``zeta`` (default 1e-3).  Inputs ``torque`` (N m), ``force``
+(N), ``thruster`` (N); outputs ``attitude`` (rad), ``rate`` (rad/s),
+``translation`` (m), ``tip_deflection_1``/``_2`` (m), ``root_moment_1``/``_2``
+(N m), see `statespace.signals`.
+
+The plant is built in ``exit_initialization_mode`` with `statespace.plant`
+(invalid parameters: an fmi2Error naming the parameter).  ``do_step`` is the
+exact zero-order-hold update of `statespace.discretize` for inputs held over
+the step, cached per step size, so one large communication step equals many
+small ones.  The outputs are C x (D = 0: no direct feed-through), computed
+after each step; the state starts at rest, so the outputs read 0 in
+initialization mode.  The FMU state (get/set/serialize) holds the modal
+state x, the time, the inputs, the parameters and the phase.
+"""
+
+import importlib
+from collections import OrderedDict
+
+import numpy as np
+from pythonfmu import Fmi2Slave
+
+
+def _bundled(package):
+    """`package` as bundled with this FMU (``<package>__<tag>``), or the installed one at build time."""
+    tag = __name__.rpartition(".")[2].partition("__")[2]
+    top, dot, rest = package.partition(".")
+    return importlib.import_module(f"{top}__{tag}{dot}{rest}" if tag else package)
+
+
+support = _bundled("flexsat_fmu_support")
+statespace = _bundled("statespace")
+signals = _bundled("statespace.signals")
+Variable = support.Variable
+
+MODEL = "FlexsatPlant"
+MAX_MODES = 400          # flexible modes the FMU accepts (cost and conditioning)
+CACHE_SIZE = 16          # step sizes whose exact update is kept
+
+_ATS_D = statespace.Satellite.ats_d().to_si()
+SATELLITE_PARAMETERS = (
+    ("body_mass", "kg", "mass of the rigid body without booms and tips"),
+    ("body_inertia", "kg.m2", "rotational inertia of the rigid body about its centre of mass"),
+    ("body_radius", "m", "distance from the centre of mass to each boom root"),
+    ("boom_length", "m", "length of one boom"),
+    ("boom_mass_per_length", "kg/m", "mass per unit length of each boom"),
+    ("boom_bending_stiffness", "N.m2", "bending stiffness EI of each boom"),
+    ("tip_mass", "kg", "point mass at each boom tip"),
+)
+INPUT_NAMES = tuple(signals.INPUTS)
+OUTPUT_NAMES = tuple(signals.OUTPUTS)
+
+VARIABLES = (
+    *(Variable(name, "parameter", f"{text} ({unit.replace('.', ' ')}; default ATS-D)", unit=unit,
+               start=getattr(_ATS_D, name), minimum=0.0)
+      for name, unit, text in SATELLITE_PARAMETERS),
+    Variable("n_modes", "parameter", "number of flexible modes kept, in frequency order (1 .. "
+             f"{MAX_MODES})", kind="Integer", start=10, minimum=1),
+    Variable("zeta", "parameter", "viscous damping ratio of every flexible mode, in [0, 1)", unit="1",
+             start=1e-3, minimum=0.0),
+    *(Variable(name, "input", signals.signal_description(name) + " (held over each step)",
+               unit=support.SIGNAL_UNITS[signals.signal_unit(name, "SI")], start=0.0)
+      for name in INPUT_NAMES),
+    *(Variable(name, "output", signals.signal_description(name),
+               unit=support.SIGNAL_UNITS[signals.signal_unit(name, "SI")])
+      for name in OUTPUT_NAMES),
+)
+PARAMETER_NAMES = tuple(v.name for v in VARIABLES if v.causality == "parameter")
+
+
+def build_plant(values):
+    """The continuous plant (`control.StateSpace`) for parameter `values`; ValueError names a bad one."""
+    n_modes = values["n_modes"]
+    if isinstance(n_modes, bool) or int(n_modes) != n_modes or not 1 <= n_modes <= MAX_MODES:
+        raise ValueError(f"n_modes = {n_modes!r} is out of range: accepted range is 1 .. {MAX_MODES} "
+                         f"flexible modes (an integer)")
+    zeta = support.finite("zeta", values["zeta"], "1", low=0.0, high=1.0)
+    satellite = statespace.Satellite(units="SI", name="FMU satellite",
+                                     **{name: float(values[name]) for name, _, _ in SATELLITE_PARAMETERS})
+    return statespace.plant(satellite, modes=int(n_modes), zeta=zeta)
+
+
+@support.standard_slave(MODEL)
+class FlexsatPlant(Fmi2Slave):
+    author = "flexsat"
+    description = "Truncated modal model of a satellite with two flexible booms, exact zero-order-hold steps"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.system = None              # continuous plant, built at exit_initialization_mode
+        self.built_from = None          # the parameter values it was built from
+        self.c = None
+        self.x = None                   # modal state (q_j, dq_j/dt pairs), None before initialization
+        self.y = np.zeros(len(OUTPUT_NAMES))
+        self._cache = OrderedDict()     # step size (s) -> (Ad, Bd)
+        self._output_index = {name: k for k, name in enumerate(OUTPUT_NAMES)}
+        support.init_slave(self, VARIABLES, self._output)
+
+    def to_xml(self, model_options=None):
+        """The complete model description (runs at build time)."""
+        root = super().to_xml(model_options or {})
+        return support.model_description(root, VARIABLES, type(self).description, default_step=0.1)
+
+    @support.guarded()
+    def exit_initialization_mode(self):
+        support.refuse_in_error(self, "exit initialization mode")
+        self._build()
+        self.x = np.zeros(self.system.nstates)
+        self.y = self.c @ self.x
+        self.phase = "step"
+
+    @support.guarded(default=lambda t, h: False)
+    def do_step(self, current_time, step_size):
+        support.require_step_phase(self)
+        h = support.finite("communicationStepSize", step_size, "s", low=0.0, low_open=True, high=None)
+        ad, bd = self.step_matrices(h)
+        u = np.array([self.values[name] for name in INPUT_NAMES])
+        self.x = ad @ self.x + bd @ u
+        self.y = self.c @ self.x
+        self.time = float(current_time) + h
+        return True
+
+    @support.guarded(default=lambda: {"invalid": "the FMU state could not be taken"})
+    def _get_fmu_state(self):
+        return support.base_state(self, MODEL, x=None if self.x is None else self.x.tolist())
+
+    @support.guarded()
+    def _set_fmu_state(self, state):
+        support.restore_base(self, state, MODEL)
+        if state["x"] is None:
+            self.x = None
+            self.y = np.zeros(len(OUTPUT_NAMES))
+            return
+        self._build()
+        x = np.array(state["x"], dtype=float)
+        if x.shape != (self.system.nstates,):
+            raise ValueError(f"the state has {x.size} modal states, the plant {self.system.nstates}")
+        self.x = x
+        self.y = self.c @ self.x
+
+    def _build(self):
+        parameters = tuple(self.values[name] for name in PARAMETER_NAMES)
+        if self.system is not None and parameters == self.built_from:
+            return
+        self.system = build_plant(self.values)
+        self.built_from = parameters
+        self.c = np.ascontiguousarray(self.system.C, dtype=float)
+        self._cache.clear()
+
+    def step_matrices(self, h):
+        """Ad = e^{A h}, Bd = (int_0^h e^{A s} ds) B of the exact zero-order hold (cached per h)."""
+        found = self._cache.get(h)
+        if found is None:
+            discrete = statespace.discretize(self.system, h)
+            found = (np.ascontiguousarray(discrete.A, dtype=float), np.ascontiguousarray(discrete.B, dtype=float))
+            self._cache[h] = found
+            if len(self._cache) > CACHE_SIZE:
+                self._cache.popitem(last=False)
+        else:
+            self._cache.move_to_end(h)
+        return found
+
+    def _output(self, name):
+        return float(self.y[self._output_index[name]])

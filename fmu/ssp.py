@@ -1,0 +1,207 @@
+"""The flexsat closed loop as an SSP file (System Structure and Parameterization 1.0).
+
+`write_ssp` packs the three FMUs into an ``.ssp`` (a zip: ``SystemStructure.ssd``
+and ``resources/*.fmu``) with the system structure (three components, their
+connectors with units), the connections (thruster -> plant.thruster,
+plant.attitude -> controller.attitude, controller.torque -> plant.torque)
+and inline parameter bindings (an ``ssv:ParameterSet`` per component) of a
+`fmu.master.LoopSpec`.  Any SSP 1.0 tool can load the whole loop.
+
+`simulate` runs it with `fmpy.ssp.simulation.simulate_ssp`.  Two things to
+know about that master:
+
+- it does not apply the parameter bindings found in the file by itself: it
+  takes a ``parameter_set`` argument, which `simulate` builds from the
+  bindings it reads back from the file (``fmpy.ssp.ssd.read_ssd``);
+- it connects an input connector that no connection reaches to the source
+  of the connector listed before it (fmpy.ssp.ssd.get_connections reuses a
+  loop variable), so the file declares only connected inputs; the plant's
+  ``force`` keeps its start value 0;
+- it is a Jacobi master: every FMU steps with the connector values of the
+  previous step (which start at 0), so each connection adds one step of
+  delay, and the loop is not the discrete closed loop that
+  `fmu.master.cosimulate` (Gauss-Seidel) and python-control compute; the
+  difference is measured, not hidden (see the tests and the benchmark).
+"""
+
+__all__ = ["write_ssp", "binding_parameter_set", "simulate", "CONNECTIONS", "CONNECTORS"]
+
+import zipfile
+from pathlib import Path
+from xml.etree.ElementTree import Element, SubElement, register_namespace, tostring
+
+import numpy as np
+
+from .master import FMUS, PLANT_OUTPUTS, SIGNALS, _result
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+}
+ANNOTATION_NS = "urn:flexsat:cosimulation"
+for _prefix, _uri in {**NS, "flexsat": ANNOTATION_NS}.items():
+    register_namespace(_prefix, _uri)
+
+#: component -> [(connector, kind, unit)]; every input connector is connected (the plant's
+#: ``force`` is left out: fmpy 0.3.32 wires an unconnected input connector to the source of the
+#: connector before it, see `simulate`)
+CONNECTORS = {
+    "thruster": [("thruster", "output", "N")],
+    "plant": [("torque", "input", "N.m"), ("thruster", "input", "N")]
+    + [(name, "output", unit) for name, unit in zip(PLANT_OUTPUTS, ("rad", "rad/s", "m", "m", "m", "N.m", "N.m"))],
+    "controller": [("attitude", "input", "rad"), ("torque", "output", "N.m")],
+}
+#: (start element, start connector, end element, end connector)
+CONNECTIONS = (
+    ("thruster", "thruster", "plant", "thruster"),
+    ("plant", "attitude", "controller", "attitude"),
+    ("controller", "torque", "plant", "torque"),
+)
+UNITS = {"N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}, "rad": {"rad": 1},
+         "rad/s": {"rad": 1, "s": -1}, "m": {"m": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2},
+         "kg/m": {"kg": 1, "m": -1}, "N.m2": {"kg": 1, "m": 3, "s": -2}, "s": {"s": 1}}
+
+
+def _q(prefix, tag):
+    return f"{{{NS[prefix]}}}{tag}"
+
+
+def _parameter_units(fmu_path):
+    """FMU parameter name -> (type, unit) from the model description."""
+    from fmpy import read_model_description
+    md = read_model_description(str(fmu_path))
+    return {v.name: (v.type, v.unit) for v in md.modelVariables if v.causality == "parameter"}
+
+
+def write_ssp(path, fmu_folder, spec, stop_time=None):
+    """Write the closed loop of `spec` as an SSP file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.ssp`` to write.
+    fmu_folder : str or Path
+        Folder with the FMUs of `fmu.master.FMUS` (``python -m fmu build``).
+    spec : fmu.master.LoopSpec
+        Parameters of the bindings; ``spec.dt`` is recorded as the step size
+        in an annotation (SSD 1.0 has no place for it).
+    stop_time : float, optional
+        ``DefaultExperiment/@stopTime`` (s).
+
+    Returns
+    -------
+    Path
+    """
+    path, fmu_folder = Path(path), Path(fmu_folder)
+    sources = {role: fmu_folder / name for role, name in FMUS.items()}
+    for role, source in sources.items():
+        if not source.is_file():
+            raise ValueError(f"{role} FMU not found: {source} (build the FMUs with `python -m fmu build`)")
+    parameters = spec.parameters()
+    root = Element(_q("ssd", "SystemStructureDescription"),
+                   {"version": "1.0", "name": "flexsat_closed_loop", "generationTool": "flexsat fmu.ssp"})
+    system = SubElement(root, _q("ssd", "System"),
+                        {"name": "closed_loop",
+                         "description": "flexible satellite under PD attitude control, microthruster disturbance"})
+    elements = SubElement(system, _q("ssd", "Elements"))
+    used_units = set()
+    for role in ("thruster", "plant", "controller"):
+        component = SubElement(elements, _q("ssd", "Component"),
+                               {"name": role, "type": "application/x-fmu-sharedlibrary",
+                                "source": f"resources/{FMUS[role]}"})
+        connectors = SubElement(component, _q("ssd", "Connectors"))
+        for name, kind, unit in CONNECTORS[role]:
+            connector = SubElement(connectors, _q("ssd", "Connector"), {"name": name, "kind": kind})
+            SubElement(connector, _q("ssc", "Real"), {"unit": unit})
+            used_units.add(unit)
+        bindings = SubElement(component, _q("ssd", "ParameterBindings"))
+        binding = SubElement(bindings, _q("ssd", "ParameterBinding"),
+                             {"type": "application/x-ssp-parameter-set"})
+        values = SubElement(binding, _q("ssd", "ParameterValues"))
+        parameter_set = SubElement(values, _q("ssv", "ParameterSet"), {"version": "1.0", "name": role})
+        container = SubElement(parameter_set, _q("ssv", "Parameters"))
+        declared = _parameter_units(sources[role])
+        for name, value in parameters[role].items():
+            if name not in declared:
+                raise ValueError(f"{sources[role].name} has no parameter {name!r}")
+            kind, unit = declared[name]
+            parameter = SubElement(container, _q("ssv", "Parameter"), {"name": name})
+            if kind == "Integer":
+                SubElement(parameter, _q("ssv", "Integer"), {"value": str(int(value))})
+            else:
+                attributes = {"value": repr(float(value))}
+                if unit is not None and unit != "1":
+                    attributes["unit"] = unit
+                    used_units.add(unit)
+                SubElement(parameter, _q("ssv", "Real"), attributes)
+        if any(u.get("unit") for u in parameter_set.iter(_q("ssv", "Real"))):
+            units = SubElement(parameter_set, _q("ssv", "Units"))
+            for unit in sorted({u.get("unit") for u in parameter_set.iter(_q("ssv", "Real")) if u.get("unit")}):
+                node = SubElement(units, _q("ssc", "Unit"), {"name": unit})
+                SubElement(node, _q("ssc", "BaseUnit"), {k: str(e) for k, e in UNITS[unit].items()})
+    connections = SubElement(system, _q("ssd", "Connections"))
+    for start_element, start_connector, end_element, end_connector in CONNECTIONS:
+        SubElement(connections, _q("ssd", "Connection"),
+                   {"startElement": start_element, "startConnector": start_connector,
+                    "endElement": end_element, "endConnector": end_connector})
+    units = SubElement(root, _q("ssd", "Units"))
+    for unit in sorted(used_units):
+        node = SubElement(units, _q("ssc", "Unit"), {"name": unit})
+        SubElement(node, _q("ssc", "BaseUnit"), {k: str(e) for k, e in UNITS[unit].items()})
+    experiment = SubElement(root, _q("ssd", "DefaultExperiment"), {"startTime": "0.0"})
+    if stop_time is not None:
+        experiment.set("stopTime", repr(float(stop_time)))
+    annotations = SubElement(experiment, _q("ssd", "Annotations"))
+    annotation = SubElement(annotations, _q("ssc", "Annotation"), {"type": "org.flexsat.cosimulation"})
+    SubElement(annotation, f"{{{ANNOTATION_NS}}}FixedStepMaster",
+               {"stepSize": repr(float(spec.dt)), "order": "thruster plant controller",
+                "note": "the controller FMU requires communication steps equal to its dt parameter"})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    xml = b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="unicode").encode("utf-8")
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("SystemStructure.ssd", xml)
+        for role, source in sources.items():
+            archive.write(source, f"resources/{FMUS[role]}")
+    return path
+
+
+def binding_parameter_set(path):
+    """The parameter bindings of every component of the SSP at `path`, as one fmpy ParameterSet.
+
+    Names are ``<component>.<parameter>``, as `fmpy.ssp.simulation.simulate_ssp`
+    expects them.
+    """
+    from fmpy.ssp.ssd import Parameter, ParameterSet, find_components, read_ssd
+    ssd = read_ssd(str(path))
+    merged = ParameterSet(name="bindings")
+    for component in find_components(ssd.system):
+        for binding in component.parameterBindings:
+            for parameter_set in binding.parameterValues:
+                for p in parameter_set.parameters:
+                    merged.parameters.append(Parameter(name=f"{component.name}.{p.name}", type=p.type,
+                                                       value=p.value, unit=p.unit))
+    return merged
+
+
+def simulate(path, steps, dt):
+    """Run the SSP at `path` for `steps` steps of `dt` (s) with fmpy's SSP master.
+
+    Returns
+    -------
+    controllers.closed_loop.SimulationResult
+        The `fmu.master.SIGNALS` at t_k = (k + 1) dt, k = 0 .. steps - 1:
+        fmpy records the outputs read after the step from k dt.
+    """
+    from fmpy.ssp.simulation import simulate_ssp
+    steps = int(steps)
+    # fmpy steps `while time < stop_time` with time accumulated step by step:
+    # half a step of margin gives exactly `steps` steps
+    rows = simulate_ssp(str(path), start_time=0.0, stop_time=(steps - 0.5) * dt, step_size=dt,
+                        parameter_set=binding_parameter_set(path))
+    if len(rows) != steps:
+        raise RuntimeError(f"fmpy's SSP master ran {len(rows)} steps, expected {steps}")
+    columns = {name: f"plant.{name}" for name in PLANT_OUTPUTS}
+    columns.update(torque="controller.torque", thruster="thruster.thruster")
+    data = np.column_stack([rows[columns[name]] for name in SIGNALS])
+    return _result(rows["time"] + dt, data)

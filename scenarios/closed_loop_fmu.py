@@ -1,0 +1,151 @@
+"""ATS-D holding attitude under its microthruster, run as three FMUs and as python-control, compared.
+
+    python scenarios/closed_loop_fmu.py [--out DIR] [--fmu-dir DIR] [--hours H] [--modes N]
+        [--bandwidth W] [--no-ssp]
+
+The closed loop of the controllers issue without its actuator chain: the PD
+controller designed for the rigid inertia (bandwidth 0.002 rad/s, Tustin at
+dt = 0.1 s) commands the body torque directly, against the flexible plant
+(10 modes, zeta = 1e-3) disturbed at the root of boom 1 by the 1-micropound
+triangular microthruster at the first antisymmetric period.  The loop runs
+
+- as the plant, controller and thruster FMUs (built with ``python -m fmu
+  build`` into OUT/fmus unless --fmu-dir is given) coupled by the
+  Gauss-Seidel master `fmu.master.cosimulate`,
+- as the python-control closed loop (`fmu.master.python_control_loop`:
+  the same exact discretization, the same step),
+- and, unless --no-ssp, as the SSP file of the loop (OUT/closed_loop.ssp)
+  in fmpy's Jacobi SSP master, for comparison.
+
+Writes closed_loop_fmu.png (attitude and root moment of both runs and their
+difference) and results.json (maximum differences, run times) to --out
+(default out/closed_loop_fmu).  SI units throughout.
+"""
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fmu.master import FMUS, SIGNALS, LoopSpec, cosimulate, python_control_loop, relative_difference
+
+
+class OneLineParser(argparse.ArgumentParser):
+    def error(self, message):
+        print(f"error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
+def plot(path, fmu_run, reference, spec):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t = fmu_run.time / 3600
+    fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    for ax, name, label in ((axes[0], "attitude", "attitude (rad)"), (axes[1], "root_moment_1", "root moment 1 (N m)")):
+        ax.plot(t, reference[name], lw=1.6, color="0.7", label="python-control")
+        ax.plot(t, fmu_run[name], lw=0.6, color="C0", label="FMUs (Gauss-Seidel)")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7, loc="upper right")
+    for ax, name, unit in ((axes[2], "attitude", "rad"), (axes[3], "root_moment_1", "N m")):
+        ax.plot(t, fmu_run[name] - reference[name], lw=0.6, color="C3")
+        ax.set_ylabel(f"{name.replace('_', ' ')}\nFMU - python-control ({unit})", fontsize=8)
+    axes[3].set_xlabel("time (h)")
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+    fig.suptitle(f"ATS-D hold, {spec.n_modes} modes, PD {spec.bandwidth:g} rad/s, dt {spec.dt:g} s: "
+                 f"three FMUs against python-control", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None):
+    parser = OneLineParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", default="out/closed_loop_fmu", help="output folder (default: %(default)s)")
+    parser.add_argument("--fmu-dir", metavar="DIR", help="use the FMUs in DIR instead of building them")
+    parser.add_argument("--hours", type=float, default=3.0, help="simulated time (default: %(default)s)")
+    parser.add_argument("--modes", type=int, default=10, help="flexible modes (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=float, default=0.002,
+                        help="PD bandwidth on the rigid inertia, rad/s (default: %(default)s)")
+    parser.add_argument("--no-ssp", action="store_true", help="skip the SSP run")
+    args = parser.parse_args(argv)
+    try:
+        if not (math.isfinite(args.hours) and args.hours > 0):
+            raise ValueError(f"--hours must be > 0, got {args.hours}")
+        if not (math.isfinite(args.bandwidth) and args.bandwidth > 0):
+            raise ValueError(f"--bandwidth must be > 0, got {args.bandwidth}")
+        if args.modes < 1:
+            raise ValueError(f"--modes must be >= 1, got {args.modes}")
+        spec = LoopSpec.ats_d_hold(n_modes=args.modes, bandwidth=args.bandwidth)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        timings = {}
+        if args.fmu_dir:
+            fmu_dir = Path(args.fmu_dir)
+            missing = [name for name in FMUS.values() if not (fmu_dir / name).is_file()]
+            if missing:
+                raise ValueError(f"--fmu-dir {fmu_dir} lacks {', '.join(missing)} (build with python -m fmu build)")
+        else:
+            from fmu.build import BuildError, build_fmus
+            fmu_dir = out / "fmus"
+            start = time.perf_counter()
+            try:
+                build_fmus(fmu_dir)
+            except BuildError as error:
+                raise ValueError(str(error)) from None
+            timings["build_s"] = time.perf_counter() - start
+    except (ValueError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    steps = int(round(args.hours * 3600 / spec.dt))
+    start = time.perf_counter()
+    fmu_run = cosimulate(fmu_dir, spec, steps)
+    timings["fmu_loop_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    reference = python_control_loop(spec, steps)
+    timings["python_control_s"] = time.perf_counter() - start
+    relative = relative_difference(fmu_run, reference)
+    absolute = {n: float(np.max(np.abs(fmu_run[n] - reference[n]))) for n in SIGNALS}
+    results = {
+        "satellite_si": spec.satellite.as_dict(), "n_modes": spec.n_modes, "zeta": spec.zeta, "dt_s": spec.dt,
+        "steps": steps, "duration_s": steps * spec.dt,
+        "controller": {"type": "PD, Tustin", "bandwidth_rad_s": spec.bandwidth, "damping": spec.damping,
+                       "derivative_filter": spec.derivative_filter, "inertia_kg_m2": spec.inertia},
+        "disturbance": {"peak_N": spec.peak, "rise_time_s": spec.rise_time, "period_s": spec.period},
+        "fmu_vs_python_control": {"max_abs_difference": absolute, "max_relative_difference": relative,
+                                  "relative_means": "max |FMU - python-control| / max |python-control|"},
+        "peaks": {n: float(np.max(np.abs(reference[n]))) for n in SIGNALS},
+        "fmu_dir": str(fmu_dir), "figures": ["closed_loop_fmu.png"],
+    }
+    if not args.no_ssp:
+        from fmu.ssp import simulate, write_ssp
+        ssp = write_ssp(out / "closed_loop.ssp", fmu_dir, spec, stop_time=steps * spec.dt)
+        start = time.perf_counter()
+        jacobi = simulate(ssp, steps - 1, spec.dt)
+        timings["ssp_s"] = time.perf_counter() - start
+        results["ssp_vs_gauss_seidel"] = {
+            "max_relative_difference": relative_difference(jacobi.signals, fmu_run.signals[1:]),
+            "note": "fmpy's SSP master is Jacobi: one step of delay per connection; not the same discrete loop"}
+        results["ssp_file"] = ssp.name
+    results["timings_s"] = timings
+    plot(out / "closed_loop_fmu.png", fmu_run, reference, spec)
+    (out / "results.json").write_text(json.dumps(results, indent=2))
+    print(f"{steps} steps of {spec.dt} s: FMUs {timings['fmu_loop_s']:.1f} s, python-control "
+          f"{timings['python_control_s']:.1f} s")
+    print(f"FMU vs python-control, max relative difference: attitude {relative['attitude']:.1e}, "
+          f"root moment 1 {relative['root_moment_1']:.1e}, root moment 2 {relative['root_moment_2']:.1e}")
+    if "ssp_vs_gauss_seidel" in results:
+        ssp_rel = results["ssp_vs_gauss_seidel"]["max_relative_difference"]
+        print(f"SSP (Jacobi) vs FMUs (Gauss-Seidel): attitude {ssp_rel['attitude']:.1e}, "
+              f"root moment 1 {ssp_rel['root_moment_1']:.1e}")
+    print(f"wrote closed_loop_fmu.png and results.json to {out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
