@@ -64,6 +64,8 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 
+from statespace.signals import FMI_BASE_UNITS, fmi_unit
+
 HERE = Path(__file__).resolve().parent
 TEMPLATE_DIR = HERE / "native"
 TEMPLATE = TEMPLATE_DIR / "flexsat_native_plant.c"
@@ -75,21 +77,8 @@ GENERATION_TOOL = "flexsat fmu.native"
 DEFAULT_STEP = 0.1
 NOMINAL_INPUT = 1e-3     # N, N m: the input scale behind the states' nominal values
 
-#: unit name -> exponents of the SI base units (the same table as the pythonfmu FMUs)
-UNITS = {
-    "1": {},
-    "kg": {"kg": 1},
-    "kg.m2": {"kg": 1, "m": 2},
-    "m": {"m": 1},
-    "kg/m": {"kg": 1, "m": -1},
-    "N": {"kg": 1, "m": 1, "s": -2},
-    "N.m": {"kg": 1, "m": 2, "s": -2},
-    "N.m2": {"kg": 1, "m": 3, "s": -2},
-    "rad": {"rad": 1},
-    "rad/s": {"rad": 1, "s": -1},
-}
-#: statespace.signals SI units in FMI spelling
-SIGNAL_UNITS = {"N m": "N.m", "N": "N", "rad": "rad", "rad/s": "rad/s", "m": "m"}
+#: unit name -> exponents of the SI base units (one table for every FMU: statespace.signals)
+UNITS = FMI_BASE_UNITS
 
 #: the satellite's quantities (attribute, unit, description), as in the pythonfmu plant FMU
 SATELLITE_QUANTITIES = (
@@ -134,7 +123,7 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
     """Everything the generated code needs, from `statespace.plant` of the SI satellite."""
     import statespace
     from statespace.plant import modal_parameters
-    from statespace.signals import INPUTS, OUTPUTS, signal_description, signal_unit
+    from statespace.signals import INPUTS, OUTPUTS, signal_description
 
     if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 0:
         raise ValueError(f"modes must be an integer >= 0 (flexible modes kept), got {modes!r}")
@@ -163,7 +152,7 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
     outputs = []
     for name in list(OUTPUTS) + station_names:
         if name in OUTPUTS:
-            unit = SIGNAL_UNITS[signal_unit(name, "SI")]
+            unit = fmi_unit(name)
             description = signal_description(name)
         else:
             station = next(s for s in stations if s.name == name)
@@ -176,7 +165,7 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
                 description = (f"bending moment at z = {station.position!r} m from the root of boom "
                                f"{station.boom} (station)")
         outputs.append((name, unit, description))
-    inputs = [(name, SIGNAL_UNITS[signal_unit(name, "SI")], signal_description(name) + " (held over each step)")
+    inputs = [(name, fmi_unit(name), signal_description(name) + " (held over each step)")
               for name in INPUTS]
     states = list(system.state_labels)
     return {

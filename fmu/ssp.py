@@ -32,6 +32,8 @@ from xml.etree.ElementTree import Element, SubElement, register_namespace, tostr
 
 import numpy as np
 
+from statespace.signals import FMI_BASE_UNITS
+
 from .master import FMUS, PLANT_OUTPUTS, SIGNALS, _result
 
 NS = {
@@ -58,9 +60,7 @@ CONNECTIONS = (
     ("plant", "attitude", "controller", "attitude"),
     ("controller", "torque", "plant", "torque"),
 )
-UNITS = {"N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}, "rad": {"rad": 1},
-         "rad/s": {"rad": 1, "s": -1}, "m": {"m": 1}, "kg": {"kg": 1}, "kg.m2": {"kg": 1, "m": 2},
-         "kg/m": {"kg": 1, "m": -1}, "N.m2": {"kg": 1, "m": 3, "s": -2}, "s": {"s": 1}}
+UNITS = FMI_BASE_UNITS
 
 
 def _q(prefix, tag):

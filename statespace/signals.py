@@ -4,7 +4,7 @@ The same names are used by the python-control plant, the FMU variables and
 the result files.  Units are given per unit system; FMU variables are SI.
 """
 
-__all__ = ["INPUTS", "OUTPUTS", "signal_unit", "signal_description"]
+__all__ = ["INPUTS", "OUTPUTS", "signal_unit", "signal_description", "FMI_BASE_UNITS", "fmi_unit"]
 
 #: name -> (kind, description); kind selects the unit.
 INPUTS = {
@@ -27,6 +27,28 @@ _UNITS = {
     "US": {"moment": "ft lb", "force": "lb", "angle": "rad", "angular_rate": "rad/s", "length": "ft"},
     "SI": {"moment": "N m", "force": "N", "angle": "rad", "angular_rate": "rad/s", "length": "m"},
 }
+
+
+#: SI unit names as FMI 2.0 and SSP spell them -> exponents of the SI base
+#: units (the attributes of a BaseUnit element); covers every FMU variable.
+FMI_BASE_UNITS = {
+    "1": {},
+    "kg": {"kg": 1},
+    "kg.m2": {"kg": 1, "m": 2},
+    "m": {"m": 1},
+    "kg/m": {"kg": 1, "m": -1},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
+    "N.m2": {"kg": 1, "m": 3, "s": -2},
+    "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "s": {"s": 1},
+}
+
+
+def fmi_unit(name):
+    """The SI unit of signal `name` as FMI spells it ("N.m" for N m)."""
+    return signal_unit(name, "SI").replace(" ", ".")
 
 
 def signal_unit(name, units="SI"):

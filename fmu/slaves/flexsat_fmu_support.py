@@ -23,6 +23,7 @@ through their ``_bundled`` function.
 """
 
 import functools
+import importlib
 import json
 import math
 import sys
@@ -32,23 +33,13 @@ from xml.etree.ElementTree import Element, SubElement
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-#: unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes)
-UNITS = {
-    "1": {},
-    "kg": {"kg": 1},
-    "kg.m2": {"kg": 1, "m": 2},
-    "m": {"m": 1},
-    "kg/m": {"kg": 1, "m": -1},
-    "N": {"kg": 1, "m": 1, "s": -2},
-    "N.m": {"kg": 1, "m": 2, "s": -2},
-    "N.m2": {"kg": 1, "m": 3, "s": -2},
-    "rad": {"rad": 1},
-    "rad/s": {"rad": 1, "s": -1},
-    "s": {"s": 1},
-}
+#: the project's signal definitions, from the statespace package bundled with this FMU
+#: (``statespace__<tag>``, the tag of this module's own name), or the installed one at build time
+_TAG = __name__.partition("__")[2]
+signals = importlib.import_module(f"statespace__{_TAG}.signals" if _TAG else "statespace.signals")
 
-#: the project's signal units (statespace.signals, SI) in FMI spelling
-SIGNAL_UNITS = {"N m": "N.m", "N": "N", "rad": "rad", "rad/s": "rad/s", "m": "m"}
+#: unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes): one table for every FMU
+UNITS = signals.FMI_BASE_UNITS
 
 STATE_FORMAT = "flexsat-fmu-state"
 

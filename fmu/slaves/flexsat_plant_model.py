@@ -63,10 +63,10 @@ VARIABLES = (
     Variable("zeta", "parameter", "viscous damping ratio of every flexible mode, in [0, 1)", unit="1",
              start=1e-3, minimum=0.0),
     *(Variable(name, "input", signals.signal_description(name) + " (held over each step)",
-               unit=support.SIGNAL_UNITS[signals.signal_unit(name, "SI")], start=0.0)
+               unit=signals.fmi_unit(name), start=0.0)
       for name in INPUT_NAMES),
     *(Variable(name, "output", signals.signal_description(name),
-               unit=support.SIGNAL_UNITS[signals.signal_unit(name, "SI")])
+               unit=signals.fmi_unit(name))
       for name in OUTPUT_NAMES),
 )
 PARAMETER_NAMES = tuple(v.name for v in VARIABLES if v.causality == "parameter")
