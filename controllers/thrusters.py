@@ -16,7 +16,7 @@ names for python-control.
 """
 
 __all__ = ["TriangularIntensity", "SchmittTrigger", "PWPFModulator", "OnOffThruster", "saturation",
-           "pwpf_duty_cycle", "discrete_nlsys"]
+           "pwpf_duty_cycle", "discrete_nlsys", "TorqueCommand"]
 
 import math
 
@@ -74,6 +74,21 @@ def _set_path(obj, path, value):
     setattr(obj, path.split(".")[-1], value)
 
 
+class TorqueCommand:
+    """Normalize a torque command by the thrusters' torque, saturated to [-1, 1].
+
+    Input ``torque_command`` (torque unit), output ``command`` (a modulator's
+    input, dimensionless).
+    """
+
+    def __init__(self, max_torque, input="torque_command", output="command"):
+        self.max_torque = _positive("max_torque", max_torque)
+        self.input, self.output = input, output
+
+    def step(self, dt, inputs):
+        return {self.output: saturation(inputs[self.input] / self.max_torque, 1.0)}
+
+
 class TriangularIntensity:
     """Periodic triangular thrust: 0 -> peak over `rise_time_s`, back to 0 at `period_s`.
 
@@ -89,7 +104,7 @@ class TriangularIntensity:
             raise ValueError(f"rise_time_s must be in (0, period_s) = (0, {self.period_s}), "
                              f"got {self.rise_time_s}")
         self.output = output
-        self.time = 0.0
+        self.reset()
 
     def value(self, t):
         """The intensity at time(s) `t` (s)."""
@@ -100,10 +115,16 @@ class TriangularIntensity:
 
     def reset(self):
         self.time = 0.0
+        self._origin, self._steps, self._dt = 0.0, 0, None
 
     def step(self, dt, inputs=None):
         out = {self.output: float(self.value(self.time))}
-        self.time += dt
+        # t_k = origin + k dt, not a running sum of dt (which drifts by ~1e-9 s
+        # over 1e5 steps, enough to shift a resonant response)
+        if dt != self._dt:
+            self._origin, self._steps, self._dt = self.time, 0, dt
+        self._steps += 1
+        self.time = self._origin + self._steps * dt
         return out
 
     def as_nlsys(self, name="disturbance"):

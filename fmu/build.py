@@ -63,7 +63,7 @@ SUPPORT = "flexsat_fmu_support"
 FMUS = {
     "flexsat_plant": ("flexsat_plant.py", "FlexsatPlant", ("statespace",), True),
     "flexsat_controller": ("flexsat_controller.py", "FlexsatController", ("statespace", "controllers"), False),
-    "flexsat_thruster": ("flexsat_thruster.py", "FlexsatThruster", ("statespace", "controllers"), True),
+    "flexsat_thruster": ("flexsat_thruster.py", "FlexsatThruster", ("statespace", "controllers"), False),
 }
 
 REQUIREMENTS = "numpy>=1.26\nscipy>=1.11\ncontrol>=0.10.1\n"

@@ -21,9 +21,21 @@ closed loop x_{k+1} = Ad x_k + Bd u_k, torque_k = -K(z) attitude_k.
 
 Both return a `controllers.closed_loop.SimulationResult` whose fields are
 `SIGNALS` (SI units: rad, rad/s, m, N m, N).
+
+The actuated loop (a `LoopSpec` with ``max_torque``, e.g.
+`LoopSpec.ats_d_slew`): the controller FMU (with its attitude sensor and the
+slew as ``attitude_reference``) commands the thruster FMU's actuator chain
+(saturation, PWPF modulator, on-off thruster pair), whose torque acts on
+the body.  One macro step of `cosimulate` is then: thruster disturbance
+out; plant outputs; controller attitude in, torque (the torque command)
+out; thruster torque_command in, torque and firing out (direct
+feed-through); plant inputs; record; ``doStep`` on all three.  The fields
+are `ACTUATED_SIGNALS`.  `closed_loop_reference` runs the same loop with
+the project's simulator (`controllers.closed_loop.ClosedLoop`, the blocks
+of ``scenarios/closed_loop.py``).
 """
 
-__all__ = ["LoopSpec", "SIGNALS", "open_fmu", "instantiate", "cosimulate", "python_control_loop",
+__all__ = ["LoopSpec", "SIGNALS", "ACTUATED_SIGNALS", "closed_loop_reference", "open_fmu", "instantiate", "cosimulate", "python_control_loop",
            "relative_difference", "plant_state", "LogCapture", "FMUS"]
 
 import ctypes
@@ -41,6 +53,9 @@ PLANT_OUTPUTS = ("attitude", "rate", "translation", "tip_deflection_1", "tip_def
                  "root_moment_1", "root_moment_2")
 #: recorded signals, in order: plant outputs, the controller's torque, the thruster's force
 SIGNALS = PLANT_OUTPUTS + ("torque", "thruster")
+#: recorded signals of the actuated loop: plant outputs, the controller's torque (the command), the
+#: thrusters' mean torque and firing, the disturbance force
+ACTUATED_SIGNALS = PLANT_OUTPUTS + ("torque_command", "torque", "firing", "thruster")
 
 
 @dataclass(frozen=True)
@@ -65,6 +80,21 @@ class LoopSpec:
     inertia : float, optional
         Inertia the PD gains are designed for (kg m^2); default the
         satellite's total (rigid) inertia.
+    max_torque : float, optional
+        Torque of the control thruster pair (N m).  None (default): the
+        linear loop, the controller's torque acts on the body directly;
+        otherwise the actuated loop through the thruster FMU's PWPF
+        modulator and on-off thrusters.
+    pwpf_gain, pwpf_time_constant, pwpf_on_threshold, pwpf_hysteresis : float
+        PWPF modulator (actuated loop).
+    min_on_time : float
+        Minimum on-time of a firing (s; actuated loop).
+    lever_arm : float, optional
+        Lever arm of the thruster pair (m); default the body diameter.
+    noise_std : float
+        Attitude sensor noise (rad); seed: its generator's seed.
+    slew : float
+        Attitude reference (rad), constant from t_0.
     """
 
     satellite: object
@@ -78,6 +108,16 @@ class LoopSpec:
     rise_time: float = None
     period: float = None
     inertia: float = None
+    max_torque: float = None
+    pwpf_gain: float = 4.5
+    pwpf_time_constant: float = 1.0
+    pwpf_on_threshold: float = 0.45
+    pwpf_hysteresis: float = 0.36
+    min_on_time: float = 0.05
+    lever_arm: float = None
+    noise_std: float = 0.0
+    seed: int = 1
+    slew: float = 0.0
 
     @classmethod
     def ats_d_hold(cls, **changes):
@@ -89,12 +129,36 @@ class LoopSpec:
         spec = cls(satellite=sat, peak=1e-6 * US.n_per_force, rise_time=period / 3, period=period)
         return replace(spec, **changes)
 
+    @classmethod
+    def ats_d_slew(cls, **changes):
+        """The actuated ATS-D loop of ``scenarios/closed_loop.py`` in SI: slew 5e-3 rad, thrusters 1e-4 ft lb.
+
+        PWPF 4.5 / 1 s / 0.45 / 0.36, minimum on-time 0.05 s, lever arm the
+        body diameter, attitude sensor noise 1e-6 rad (seed 1), disturbance
+        1 micropound as in `ats_d_hold`.
+        """
+        from statespace.units import US
+        spec = cls.ats_d_hold(max_torque=1e-4 * US.n_per_force * US.m_per_length, slew=5e-3, noise_std=1e-6)
+        return replace(spec, **changes)
+
+    @property
+    def actuated(self):
+        """True for the loop through the PWPF modulator and on-off thrusters."""
+        return self.max_torque is not None
+
+    @property
+    def signals(self):
+        """The recorded signals of this loop."""
+        return ACTUATED_SIGNALS if self.actuated else SIGNALS
+
     def __post_init__(self):
         if self.satellite.units != "SI":
             raise ValueError(f"the loop's satellite must be in SI units (the FMU parameters are SI), "
                              f"got {self.satellite.units}: use Satellite.to_si()")
         if self.inertia is None:
             object.__setattr__(self, "inertia", self.satellite.total_inertia)
+        if self.lever_arm is None:
+            object.__setattr__(self, "lever_arm", 2 * max(self.satellite.body_radius, 1e-9))
 
     def plant_parameters(self):
         """FMU parameter values of the plant."""
@@ -106,11 +170,18 @@ class LoopSpec:
     def controller_parameters(self):
         """FMU parameter values of the controller."""
         return {"inertia": self.inertia, "bandwidth": self.bandwidth, "damping": self.damping,
-                "derivative_filter": self.derivative_filter, "dt": self.dt}
+                "derivative_filter": self.derivative_filter, "dt": self.dt, "noise_std": self.noise_std,
+                "seed": self.seed}
 
     def thruster_parameters(self):
         """FMU parameter values of the thruster."""
-        return {"peak": self.peak, "rise_time": self.rise_time, "period": self.period}
+        values = {"peak": self.peak, "rise_time": self.rise_time, "period": self.period, "dt": self.dt}
+        if self.actuated:
+            values.update(max_torque=self.max_torque, pwpf_gain=self.pwpf_gain,
+                          pwpf_time_constant=self.pwpf_time_constant, pwpf_on_threshold=self.pwpf_on_threshold,
+                          pwpf_hysteresis=self.pwpf_hysteresis, min_on_time=self.min_on_time,
+                          lever_arm=self.lever_arm)
+        return values
 
     def parameters(self):
         """role -> FMU parameter values."""
@@ -263,7 +334,8 @@ def cosimulate(fmus, spec, steps, start_time=0.0, progress=None):
     Returns
     -------
     controllers.closed_loop.SimulationResult
-        ``time`` t_k and the `SIGNALS` at t_k (before the step from t_k).
+        ``time`` t_k and the ``spec.signals`` (`SIGNALS`, or `ACTUATED_SIGNALS`
+        for an actuated spec) at t_k (before the step from t_k).
     """
     steps = int(steps)
     if steps < 1:
@@ -278,6 +350,11 @@ def cosimulate(fmus, spec, steps, start_time=0.0, progress=None):
         parameters = spec.parameters()
         for role in ("thruster", "plant", "controller"):
             instances[role] = instantiate(fmus[role], role, parameters[role], start_time)
+        if spec.slew:
+            fmu = fmus["controller"]
+            instances["controller"].setReal([fmu.vr("attitude_reference")], [float(spec.slew)])
+        if spec.actuated:
+            return _run_actuated(fmus, instances, spec.dt, steps, start_time, progress)
         return _run(fmus, instances, spec.dt, steps, start_time, progress)
     finally:
         for slave in instances.values():
@@ -328,9 +405,93 @@ def _run(fmus, instances, dt, steps, start_time, progress):
     return _result(start_time + np.arange(steps) * dt, data)
 
 
-def _result(time, data):
-    record = np.empty(len(time), dtype=[(n, float) for n in SIGNALS])
-    for j, name in enumerate(SIGNALS):
+def _run_actuated(fmus, instances, dt, steps, start_time, progress):
+    plant, controller, thruster = instances["plant"], instances["controller"], instances["thruster"]
+    pc, cc, tc = plant.component, controller.component, thruster.component
+    plant_out = _vrs(fmus["plant"], PLANT_OUTPUTS)
+    plant_in = _vrs(fmus["plant"], ("torque", "thruster"))
+    attitude_in = _vrs(fmus["controller"], ("attitude",))
+    command_out = _vrs(fmus["controller"], ("torque",))
+    command_in = _vrs(fmus["thruster"], ("torque_command",))
+    actuator_out = _vrs(fmus["thruster"], ("torque", "firing"))
+    thrust_out = _vrs(fmus["thruster"], ("thruster",))
+    y, u, e, tq, act, f = _reals(len(PLANT_OUTPUTS)), _reals(2), _reals(1), _reals(1), _reals(2), _reals(1)
+    n_out = len(PLANT_OUTPUTS)
+    data = np.empty((steps, len(ACTUATED_SIGNALS)))
+    iterator = range(steps)
+    if progress or (progress is None and steps > 20_000):
+        from tqdm import tqdm
+        iterator = tqdm(iterator, desc="co-simulation", unit="step", mininterval=0.5)
+    get_t, get_p, get_c = thruster.fmi2GetReal, plant.fmi2GetReal, controller.fmi2GetReal
+    set_c, set_p, set_t = controller.fmi2SetReal, plant.fmi2SetReal, thruster.fmi2SetReal
+    step_t, step_p, step_c = thruster.fmi2DoStep, plant.fmi2DoStep, controller.fmi2DoStep
+    for k in iterator:
+        t = start_time + k * dt
+        get_t(tc, thrust_out, 1, f)                 # disturbance at t_k
+        get_p(pc, plant_out, n_out, y)              # y_k = C x_k
+        e[0] = y[0]
+        set_c(cc, attitude_in, 1, e)
+        get_c(cc, command_out, 1, tq)               # torque command (feed-through)
+        set_t(tc, command_in, 1, tq)
+        get_t(tc, actuator_out, 2, act)             # thruster torque and firing (feed-through)
+        u[0], u[1] = act[0], f[0]
+        set_p(pc, plant_in, 2, u)
+        row = data[k]
+        row[:n_out] = y
+        row[n_out] = tq[0]
+        row[n_out + 1] = act[0]
+        row[n_out + 2] = act[1]
+        row[n_out + 3] = f[0]
+        step_t(tc, t, dt, 1)
+        step_p(pc, t, dt, 1)
+        step_c(cc, t, dt, 1)
+    return _result(start_time + np.arange(steps) * dt, data, ACTUATED_SIGNALS)
+
+
+def closed_loop_reference(spec, steps):
+    """The loop of an actuated `spec` run by `controllers.closed_loop.ClosedLoop` (the project's simulator).
+
+    Blocks, in order: `TriangularIntensity` disturbance (at t_k = k dt), `Sensor` (noise_std,
+    seed), `LinearController` (the Tustin PD, reference the slew),
+    saturation of torque / max_torque, `PWPFModulator`, `OnOffThruster`;
+    the plant is `statespace.plant` stepped with its exact zero-order hold.
+
+    Returns
+    -------
+    (controllers.closed_loop.SimulationResult, controllers.thrusters.OnOffThruster)
+        The `ACTUATED_SIGNALS` at t_k = k dt, and the thruster pair after
+        the run (``firings``, ``impulse``).
+    """
+    from controllers.attitude import LinearController, discrete_controller, pd_controller
+    from controllers.closed_loop import ClosedLoop
+    from controllers.sensors import Sensor
+    from controllers.thrusters import OnOffThruster, PWPFModulator, TorqueCommand, TriangularIntensity
+    from statespace import plant
+
+    if not spec.actuated:
+        raise ValueError("closed_loop_reference needs an actuated LoopSpec (max_torque set)")
+    controller = discrete_controller(pd_controller(spec.inertia, spec.bandwidth, spec.damping,
+                                                   derivative_filter=spec.derivative_filter), spec.dt)
+    slew = float(spec.slew)
+    pair = OnOffThruster(thrust=spec.max_torque / spec.lever_arm, min_on_time_s=spec.min_on_time,
+                         lever_arm=spec.lever_arm, sample_time_s=spec.dt, output="torque")
+    blocks = [
+        TriangularIntensity(spec.peak, spec.rise_time, spec.period, output="thruster"),
+        Sensor("attitude", noise_std=spec.noise_std, seed=spec.seed),
+        LinearController(controller, measurement="measured_attitude",
+                         reference=(lambda t: slew) if slew else None, output="torque_command"),
+        TorqueCommand(spec.max_torque),
+        PWPFModulator(spec.pwpf_gain, spec.pwpf_time_constant, spec.pwpf_on_threshold, spec.pwpf_hysteresis),
+        pair,
+    ]
+    loop = ClosedLoop(plant(spec.satellite, modes=spec.n_modes, zeta=spec.zeta), spec.dt, blocks,
+                      record=list(ACTUATED_SIGNALS))
+    return loop.run(steps, progress=False), pair
+
+
+def _result(time, data, names=SIGNALS):
+    record = np.empty(len(time), dtype=[(n, float) for n in names])
+    for j, name in enumerate(names):
         record[name] = data[:, j]
     return SimulationResult(time, record)
 
@@ -345,6 +506,9 @@ def python_control_loop(spec, steps, start_time=0.0):
     """
     import control
 
+    if spec.actuated or spec.noise_std or spec.slew:
+        raise ValueError("python_control_loop runs the linear loop only (no max_torque, noise_std or slew); "
+                         "use closed_loop_reference for the actuated loop")
     from controllers.attitude import discrete_controller, pd_controller
     from controllers.thrusters import TriangularIntensity
     from statespace import discretize, plant

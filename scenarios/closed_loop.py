@@ -23,7 +23,7 @@ from common import OneLineParser, open_figures, write_results
 from controllers.attitude import LinearController, discrete_controller, pd_controller
 from controllers.closed_loop import ClosedLoop
 from controllers.sensors import Sensor
-from controllers.thrusters import OnOffThruster, PWPFModulator, TriangularIntensity, saturation
+from controllers.thrusters import OnOffThruster, PWPFModulator, TorqueCommand, TriangularIntensity
 from statespace import Satellite, natural_modes
 from statespace.forced_response import check_damping
 from statespace.plant import plant
@@ -32,16 +32,6 @@ DT = 0.1                       # s, controller and plant step
 DISTURBANCE_PEAK = 1e-6        # force unit (lb for ATS-D): Frisch's microthruster
 PWPF = dict(gain=4.5, time_constant_s=1.0, on_threshold=0.45, hysteresis=0.36)
 
-
-
-class TorqueToCommand:
-    """Normalize the controller's torque by the thrusters' torque, saturated to [-1, 1]."""
-
-    def __init__(self, max_torque):
-        self.max_torque = max_torque
-
-    def step(self, dt, signals):
-        return {"command": saturation(signals["torque_command"] / self.max_torque, 1.0)}
 
 
 def settling_time(t, error, band):
@@ -66,7 +56,7 @@ def fly(g, sat, args, slew):
         Sensor("attitude", noise_std=args.sensor_noise, seed=1),
         LinearController(controller, measurement="measured_attitude",
                          reference=(lambda t: slew) if slew else None, output="torque_command"),
-        TorqueToCommand(thruster_torque),
+        TorqueCommand(thruster_torque),
         PWPFModulator(**PWPF),
         thrusters,
     ]

@@ -1,9 +1,20 @@
-"""ATS-D holding attitude under its microthruster, run as three FMUs and as python-control, compared.
+"""The ATS-D closed loops of the controllers issue run as three FMUs, compared with the project's runs.
 
     python scenarios/closed_loop_fmu.py [--out DIR] [--fmu-dir DIR] [--hours H] [--modes N]
         [--bandwidth W] [--no-ssp]
 
-The closed loop of the controllers issue without its actuator chain: the PD
+The actuated loop of ``scenarios/closed_loop.py`` in SI units: a slew of
+5e-3 rad (the controller FMU's attitude_reference), the attitude sensor
+(noise 1e-6 rad, seed 1) and the PD controller in the controller FMU, the
+torque command through saturation at max_torque (1e-4 ft lb = 1.356e-4 N m),
+the PWPF modulator (4.5, 1 s, 0.45, 0.36) and the on-off thruster pair
+(minimum on-time 0.05 s, lever arm the body diameter) in the thruster FMU,
+with the 1-micropound disturbance.  It runs as FMUs (`fmu.master.cosimulate`)
+and with the project's fixed-step simulator `controllers.closed_loop.ClosedLoop`
+on the same blocks (`fmu.master.closed_loop_reference`); figure
+closed_loop_fmu_actuated.png.
+
+The linear loop, the closed loop without its actuator chain: the PD
 controller designed for the rigid inertia (bandwidth 0.002 rad/s, Tustin at
 dt = 0.1 s) commands the body torque directly, against the flexible plant
 (10 modes, zeta = 1e-3) disturbed at the root of boom 1 by the 1-micropound
@@ -17,8 +28,9 @@ triangular microthruster at the first antisymmetric period.  The loop runs
 - and, unless --no-ssp, as the SSP file of the loop (OUT/closed_loop.ssp)
   in fmpy's Jacobi SSP master, for comparison.
 
-Writes closed_loop_fmu.png (attitude and root moment of both runs and their
-difference) and results.json (maximum differences, run times) to --out
+Writes closed_loop_fmu.png (attitude and root moment of both runs of the
+linear loop and their difference), closed_loop_fmu_actuated.png (the same
+for the actuated loop, with the firings) and results.json (maximum differences, run times) to --out
 (default out/closed_loop_fmu).  SI units throughout.
 """
 
@@ -31,7 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fmu.master import FMUS, SIGNALS, LoopSpec, cosimulate, python_control_loop, relative_difference
+from fmu.master import (ACTUATED_SIGNALS, FMUS, SIGNALS, LoopSpec, closed_loop_reference, cosimulate,
+                        python_control_loop, relative_difference)
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -64,6 +77,32 @@ def plot(path, fmu_run, reference, spec):
     plt.close(fig)
 
 
+def plot_actuated(path, fmu_run, reference, spec):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t = fmu_run.time / 3600
+    fig, axes = plt.subplots(5, 1, figsize=(8, 11), sharex=True)
+    for ax, name, label in ((axes[0], "attitude", "attitude (rad)"), (axes[1], "root_moment_1", "root moment 1 (N m)")):
+        ax.plot(t, reference[name], lw=1.6, color="0.7", label="ClosedLoop (python)")
+        ax.plot(t, fmu_run[name], lw=0.6, color="C0", label="FMUs (Gauss-Seidel)")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[2].step(t, fmu_run["firing"], lw=0.5, where="post", color="C2")
+    axes[2].set_ylabel("firing (FMU)")
+    for ax, name, unit in ((axes[3], "attitude", "rad"), (axes[4], "root_moment_1", "N m")):
+        ax.plot(t, fmu_run[name] - reference[name], lw=0.6, color="C3")
+        ax.set_ylabel(f"{name.replace('_', ' ')}\nFMU - ClosedLoop ({unit})", fontsize=8)
+    axes[4].set_xlabel("time (h)")
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+    fig.suptitle(f"ATS-D slew {spec.slew:g} rad, {spec.n_modes} modes, PD {spec.bandwidth:g} rad/s, PWPF "
+                 f"thrusters {spec.max_torque:.3g} N m, dt {spec.dt:g} s: FMUs against ClosedLoop", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main(argv=None):
     parser = OneLineParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", default="out/closed_loop_fmu", help="output folder (default: %(default)s)")
@@ -82,6 +121,7 @@ def main(argv=None):
         if args.modes < 1:
             raise ValueError(f"--modes must be >= 1, got {args.modes}")
         spec = LoopSpec.ats_d_hold(n_modes=args.modes, bandwidth=args.bandwidth)
+        actuated = LoopSpec.ats_d_slew(n_modes=args.modes, bandwidth=args.bandwidth)
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         timings = {}
@@ -110,6 +150,13 @@ def main(argv=None):
     reference = python_control_loop(spec, steps)
     timings["python_control_s"] = time.perf_counter() - start
     relative = relative_difference(fmu_run, reference)
+    start = time.perf_counter()
+    fmu_actuated = cosimulate(fmu_dir, actuated, steps)
+    timings["fmu_actuated_loop_s"] = time.perf_counter() - start
+    start = time.perf_counter()
+    reference_actuated, pair = closed_loop_reference(actuated, steps)
+    timings["closed_loop_actuated_s"] = time.perf_counter() - start
+    relative_actuated = relative_difference(fmu_actuated, reference_actuated, ACTUATED_SIGNALS)
     absolute = {n: float(np.max(np.abs(fmu_run[n] - reference[n]))) for n in SIGNALS}
     results = {
         "satellite_si": spec.satellite.as_dict(), "n_modes": spec.n_modes, "zeta": spec.zeta, "dt_s": spec.dt,
@@ -120,7 +167,23 @@ def main(argv=None):
         "fmu_vs_python_control": {"max_abs_difference": absolute, "max_relative_difference": relative,
                                   "relative_means": "max |FMU - python-control| / max |python-control|"},
         "peaks": {n: float(np.max(np.abs(reference[n]))) for n in SIGNALS},
-        "fmu_dir": str(fmu_dir), "figures": ["closed_loop_fmu.png"],
+        "actuated": {
+            "slew_rad": actuated.slew, "max_torque_N_m": actuated.max_torque,
+            "pwpf": {"gain": actuated.pwpf_gain, "time_constant_s": actuated.pwpf_time_constant,
+                     "on_threshold": actuated.pwpf_on_threshold, "hysteresis": actuated.pwpf_hysteresis},
+            "min_on_time_s": actuated.min_on_time, "lever_arm_m": actuated.lever_arm,
+            "sensor": {"noise_std_rad": actuated.noise_std, "seed": actuated.seed},
+            "fmu_vs_closed_loop": {
+                "max_abs_difference": {n: float(np.max(np.abs(fmu_actuated[n] - reference_actuated[n])))
+                                       for n in ACTUATED_SIGNALS},
+                "max_relative_difference": relative_actuated,
+                "relative_means": "max |FMU - ClosedLoop| / max |ClosedLoop|",
+                "firing_sequences_equal": bool(np.array_equal(fmu_actuated["firing"],
+                                                              reference_actuated["firing"]))},
+            "firing_count": pair.firings, "total_impulse_N_s": pair.impulse,
+            "peaks": {n: float(np.max(np.abs(reference_actuated[n]))) for n in ACTUATED_SIGNALS},
+        },
+        "fmu_dir": str(fmu_dir), "figures": ["closed_loop_fmu.png", "closed_loop_fmu_actuated.png"],
     }
     if not args.no_ssp:
         from fmu.ssp import simulate, write_ssp
@@ -134,16 +197,20 @@ def main(argv=None):
         results["ssp_file"] = ssp.name
     results["timings_s"] = timings
     plot(out / "closed_loop_fmu.png", fmu_run, reference, spec)
+    plot_actuated(out / "closed_loop_fmu_actuated.png", fmu_actuated, reference_actuated, actuated)
     (out / "results.json").write_text(json.dumps(results, indent=2))
     print(f"{steps} steps of {spec.dt} s: FMUs {timings['fmu_loop_s']:.1f} s, python-control "
           f"{timings['python_control_s']:.1f} s")
     print(f"FMU vs python-control, max relative difference: attitude {relative['attitude']:.1e}, "
           f"root moment 1 {relative['root_moment_1']:.1e}, root moment 2 {relative['root_moment_2']:.1e}")
+    print(f"actuated loop, FMU vs ClosedLoop, max relative difference: attitude "
+          f"{relative_actuated['attitude']:.1e}, root moment 1 {relative_actuated['root_moment_1']:.1e}, "
+          f"firing {relative_actuated['firing']:.1e} ({pair.firings} firings)")
     if "ssp_vs_gauss_seidel" in results:
         ssp_rel = results["ssp_vs_gauss_seidel"]["max_relative_difference"]
         print(f"SSP (Jacobi) vs FMUs (Gauss-Seidel): attitude {ssp_rel['attitude']:.1e}, "
               f"root moment 1 {ssp_rel['root_moment_1']:.1e}")
-    print(f"wrote closed_loop_fmu.png and results.json to {out}/")
+    print(f"wrote closed_loop_fmu.png, closed_loop_fmu_actuated.png and results.json to {out}/")
     return 0
 
 

@@ -527,3 +527,24 @@ def test_notch_attenuates_its_mode_and_passes_elsewhere():
     assert abs(f(1j * w_n * 10)) == pytest.approx(1.0, abs=0.02)
     low = structural_filter(rolloff_rad_s=1.0, rolloff_damping=0.7)
     assert abs(low(1j * 1.0)) == pytest.approx(1 / (2 * 0.7), rel=1e-12)
+
+
+def test_triangular_intensity_keeps_sample_times_without_drift():
+    """After k steps of dt the wave is at t_k = k dt exactly (a running sum of dt drifts by ~1e-9 s
+    over 1e5 steps, enough to shift a resonant response)."""
+    wave = TriangularIntensity(1.0, 1.0, 3.0)
+    for _ in range(100_000):
+        wave.step(0.1)
+    assert wave.time == 100_000 * 0.1
+    sampled = wave.step(0.1)["thruster"]
+    assert sampled == float(wave.value(100_000 * 0.1))
+
+
+def test_torque_command_scales_and_saturates():
+    """command = clip(torque_command / max_torque, -1, 1) (hand values)."""
+    from controllers.thrusters import TorqueCommand
+    scaler = TorqueCommand(2e-4)
+    assert scaler.step(0.1, {"torque_command": 1e-4})["command"] == pytest.approx(0.5, rel=1e-15)
+    assert scaler.step(0.1, {"torque_command": -1.0})["command"] == -1.0
+    with pytest.raises(ValueError, match="max_torque"):
+        TorqueCommand(0.0)

@@ -5,7 +5,9 @@
 - each FMU carries its code and requirements and runs in a fresh process
   started outside the repository that cannot import the repository's code;
 - the Gauss-Seidel co-simulation equals the python-control closed loop to
-  1e-10 relative; one large plant step equals many small ones to 1e-12;
+  1e-10 relative, and the actuated loop (sensor, PWPF modulator, on-off
+  thrusters) equals the project's ClosedLoop run of it to 1e-10; one large
+  plant step equals many small ones to 1e-12;
 - instances are independent, instantiate/free cycles leave memory flat,
   FMU states round trip bit for bit (also serialized, also into another
   instance);
@@ -30,7 +32,7 @@ fmpy = pytest.importorskip("fmpy")
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
-from fmu.master import (SIGNALS, LogCapture, LoopSpec, cosimulate, instantiate, open_fmu,  # noqa: E402
+from fmu.master import (ACTUATED_SIGNALS, SIGNALS, LogCapture, closed_loop_reference, LoopSpec, cosimulate, instantiate, open_fmu,  # noqa: E402
                         plant_state, python_control_loop, relative_difference)
 from statespace import Satellite, discretize, plant  # noqa: E402
 
@@ -111,10 +113,25 @@ def test_controller_declares_its_direct_feed_through(loaded):
     assert sorted(v.name for v in torque.dependencies) == ["attitude", "attitude_reference"]
     (initial,) = md.initialUnknowns
     assert {v.name for v in initial.dependencies} == {"attitude", "attitude_reference", "inertia", "bandwidth",
-                                                      "damping", "derivative_filter", "dt"}
+                                                      "damping", "derivative_filter", "dt",
+                                                      "noise_std", "seed"}
     assert not md.coSimulation.canHandleVariableCommunicationStepSize      # one sample per step
     thruster = loaded["thruster"].model_description
     assert thruster.outputs[0].dependencies == []                          # a function of time only
+
+
+def test_thruster_declares_the_actuator_feed_through(loaded):
+    md = loaded["thruster"].model_description
+    outputs = {u.variable.name: u for u in md.outputs}
+    assert list(outputs) == ["thruster", "torque", "firing"]
+    assert outputs["thruster"].dependencies == []
+    for name in ("torque", "firing"):
+        assert [v.name for v in outputs[name].dependencies] == ["torque_command"]
+    by_name = {v.name: v for v in md.modelVariables}
+    assert by_name["torque"].unit == "N.m" and by_name["torque_command"].unit == "N.m"
+    assert by_name["lever_arm"].unit == "m" and by_name["min_on_time"].unit == "s"
+    assert float(by_name["max_torque"].start) == pytest.approx(1e-4 * 4.4482216152605 * 0.3048, rel=1e-12)
+    assert not md.coSimulation.canHandleVariableCommunicationStepSize     # one sample per step
 
 
 @pytest.mark.parametrize("role", ROLES)
@@ -267,6 +284,51 @@ def test_cosimulation_matches_python_control(loaded, spec):
     for name in ("attitude", "root_moment_1", "root_moment_2", "torque", "rate", "tip_deflection_1"):
         assert difference[name] < 1e-10, (name, difference[name])
     assert np.max(np.abs(reference["root_moment_1"])) > 0 and np.all(np.isfinite(fmu_run.signals.view(float)))
+
+
+def test_actuated_cosimulation_matches_the_closed_loop_simulator(loaded):
+    # the loop of scenarios/closed_loop.py in SI: sensor noise, slew reference, PWPF, on-off thrusters
+    spec = LoopSpec.ats_d_slew()
+    steps = 3000
+    fmu_run = cosimulate(loaded, spec, steps)
+    reference, pair = closed_loop_reference(spec, steps)
+    assert fmu_run.signals.dtype.names == ACTUATED_SIGNALS
+    assert np.array_equal(fmu_run.time, reference.time)
+    difference = relative_difference(fmu_run, reference, ACTUATED_SIGNALS)
+    # measured: attitude 6e-15, root moments 1e-14, torque command 9e-16, firing and torque 0
+    for name in ("attitude", "rate", "root_moment_1", "root_moment_2", "tip_deflection_1", "torque_command",
+                 "torque", "firing", "thruster"):
+        assert difference[name] < 1e-10, (name, difference[name])
+    assert np.array_equal(fmu_run["firing"], reference["firing"])
+    assert pair.firings > 0 and np.count_nonzero(fmu_run["firing"]) > 0
+    assert set(np.unique(fmu_run["firing"])) <= {-1.0, 0.0, 1.0}
+    assert np.max(np.abs(fmu_run["torque"])) == pytest.approx(spec.max_torque, rel=1e-12)
+
+
+def test_sensor_noise_is_the_sensor_s(loaded):
+    from controllers.sensors import Sensor
+    fmu = loaded["controller"]
+    slave = instantiate(fmu, "noisy", {"noise_std": 1e-3, "seed": 7})
+    quiet = instantiate(fmu, "quiet")
+    sensor = Sensor("attitude", noise_std=1e-3, seed=7)
+    from controllers.attitude import LinearController, discrete_controller, pd_controller
+    sat = Satellite.ats_d().to_si()
+    reference = LinearController(discrete_controller(pd_controller(sat.total_inertia, 0.002, 0.7), 0.1),
+                                 measurement="measured_attitude")
+    try:
+        for k in range(20):
+            slave.setReal([fmu.vr("attitude")], [1e-4 * k])
+            quiet.setReal([fmu.vr("attitude")], [1e-4 * k])
+            torque = slave.getReal([fmu.vr("torque")])[0]
+            assert slave.getReal([fmu.vr("torque")])[0] == torque         # one draw per step
+            expected = reference.step(0.1, sensor.step(0.1, {"attitude": 1e-4 * k}))["torque"]
+            assert torque == pytest.approx(expected, rel=1e-12, abs=0)
+            assert torque != quiet.getReal([fmu.vr("torque")])[0]
+            slave.doStep(k * 0.1, 0.1)
+            quiet.doStep(k * 0.1, 0.1)
+    finally:
+        slave.freeInstance()
+        quiet.freeInstance()
 
 
 def _constant_input_run(fmu, step, count):
@@ -424,6 +486,53 @@ def test_controller_state_round_trips_exactly(loaded):
         slave.freeInstance()
 
 
+def test_thruster_and_noisy_controller_states_round_trip_exactly(loaded):
+    for role, parameters, vr_in, vr_out in (("thruster", {}, "torque_command", ("torque", "firing")),
+                                            ("controller", {"noise_std": 1e-4}, "attitude", ("torque",))):
+        fmu = loaded[role]
+        slave = instantiate(fmu, role, parameters)
+        other = instantiate(fmu, "other", parameters)
+
+        def run(instance, start):
+            outputs = []
+            for k in range(start, start + 40):
+                instance.setReal([fmu.vr(vr_in)], [1.5e-4 * np.sin(0.2 * k)])
+                outputs.append(instance.getReal([fmu.vr(n) for n in vr_out]))
+                instance.doStep(k * 0.1, 0.1)
+            return outputs
+
+        try:
+            run(slave, 0)
+            saved = slave.getFMUstate()
+            first = run(slave, 40)
+            if role == "thruster":
+                assert any(row[1] != 0 for row in first)                  # it fires
+            slave.setFMUstate(saved)
+            assert run(slave, 40) == first
+            copy = other.deSerializeFMUstate(slave.serializeFMUstate(saved))
+            other.setFMUstate(copy)
+            assert run(other, 40) == first
+            slave.freeFMUstate(saved)
+            other.freeFMUstate(copy)
+        finally:
+            slave.freeInstance()
+            other.freeInstance()
+
+
+def test_thruster_steps_one_sample(loaded):
+    fmu = loaded["thruster"]
+    capture = LogCapture()
+    slave = instantiate(fmu, "steps", {"dt": 0.2}, callbacks=capture.callbacks)
+    try:
+        slave.doStep(0.0, 0.2)
+        with pytest.raises(FMICallException) as caught:
+            slave.doStep(0.2, 0.1)
+        assert caught.value.status == FMI_ERROR
+        assert "dt" in capture.errors()[-1][3]
+    finally:
+        slave.freeInstance()
+
+
 # -- errors ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("role, parameters, named", [
@@ -435,6 +544,18 @@ def test_controller_state_round_trips_exactly(loaded):
     ("controller", {"dt": 0.0}, "dt"),
     ("controller", {"bandwidth": -1.0}, "bandwidth"),
     ("thruster", {"rise_time": 100.0, "period": 50.0}, "rise_time"),
+    ("thruster", {"pwpf_hysteresis": 0.5, "pwpf_on_threshold": 0.45}, "pwpf_hysteresis"),
+    ("thruster", {"pwpf_hysteresis": -0.1}, "pwpf_hysteresis"),
+    ("thruster", {"max_torque": 0.0}, "max_torque"),
+    ("thruster", {"max_torque": -1e-4}, "max_torque"),
+    ("thruster", {"pwpf_gain": 0.0}, "pwpf_gain"),
+    ("thruster", {"pwpf_time_constant": float("inf")}, "pwpf_time_constant"),
+    ("thruster", {"pwpf_on_threshold": 0.0}, "pwpf_on_threshold"),
+    ("thruster", {"min_on_time": 0.2}, "min_on_time"),
+    ("thruster", {"lever_arm": float("nan")}, "lever_arm"),
+    ("thruster", {"dt": 0.0}, "dt"),
+    ("controller", {"noise_std": -1e-6}, "noise_std"),
+    ("controller", {"seed": -1}, "seed"),
 ])
 def test_bad_parameters_give_an_error_status_naming_the_parameter(loaded, role, parameters, named):
     fmu = loaded[role]

@@ -8,8 +8,14 @@ mapped to discrete time with Tustin at the sample time ``dt``
 (kg m^2, default the ATS-D total inertia), ``bandwidth`` (rad/s, default
 0.002), ``damping`` (0.7), ``derivative_filter`` (10), ``dt`` (s, 0.1).
 
+The attitude sensor of `controllers.sensors.Sensor` is in front of it:
+parameters ``noise_std`` (rad, default 0: none) and ``seed`` (Integer,
+default 1); the measured attitude is attitude + noise_std n_k, n_k the k-th
+draw of ``numpy.random.default_rng(seed).standard_normal()`` (one per step,
+as `Sensor.step`).
+
 Input ``attitude`` (rad) and ``attitude_reference`` (rad, default 0);
-output ``torque`` (N m) = -K (attitude - attitude_reference): negative
+output ``torque`` (N m) = -K (measured attitude - attitude_reference): negative
 feedback.  The controller has direct feed-through (its D is not zero): the
 torque is computed from the controller state and the current inputs, so a
 Gauss-Seidel master sets the attitude, reads the torque, then steps.  Each
@@ -40,6 +46,7 @@ MODEL = "FlexsatController"
 STEP_TOLERANCE = 1e-9     # relative: |h - dt| <= this * dt
 
 PARAMETERS = ("inertia", "bandwidth", "damping", "derivative_filter", "dt")
+SENSOR_PARAMETERS = ("noise_std", "seed")
 INPUTS = ("attitude", "attitude_reference")
 VARIABLES = (
     Variable("inertia", "parameter", "rigid inertia J the gains are designed for (kg m^2; default the "
@@ -53,10 +60,14 @@ VARIABLES = (
              start=10.0, minimum=0.0),
     Variable("dt", "parameter", "sample time of the Tustin discretization; the communication step (s)",
              unit="s", start=0.1, minimum=0.0),
+    Variable("noise_std", "parameter", "standard deviation of the attitude sensor's white noise (rad)",
+             unit="rad", start=0.0, minimum=0.0),
+    Variable("seed", "parameter", "seed of the sensor noise generator, numpy.random.default_rng(seed)",
+             kind="Integer", start=1, minimum=0),
     Variable("attitude", "input", "measured attitude of the body", unit="rad", start=0.0),
     Variable("attitude_reference", "input", "commanded attitude", unit="rad", start=0.0),
     Variable("torque", "output", "commanded torque on the body, -K (attitude - attitude_reference)",
-             unit="N.m", depends_on=INPUTS, initial_depends_on=INPUTS + PARAMETERS),
+             unit="N.m", depends_on=INPUTS, initial_depends_on=INPUTS + PARAMETERS + SENSOR_PARAMETERS),
 )
 
 
@@ -65,6 +76,9 @@ def build_controller(values):
     for name, unit in (("inertia", "kg m^2"), ("bandwidth", "rad/s"), ("damping", "1"),
                        ("derivative_filter", "1"), ("dt", "s")):
         support.finite(name, values[name], unit, low=0.0, low_open=True, high=None)
+    support.finite("noise_std", values["noise_std"], "rad", low=0.0, high=None)
+    if values["seed"] < 0:
+        raise ValueError(f"seed = {values['seed']!r} is out of range: accepted range is integers >= 0")
     continuous = attitude.pd_controller(values["inertia"], values["bandwidth"], values["damping"],
                                         derivative_filter=values["derivative_filter"])
     system = attitude.discrete_controller(continuous, values["dt"])
@@ -82,6 +96,8 @@ class FlexsatController(Fmi2Slave):
         self.matrices = None            # (A, B, C, D) of the discrete controller
         self.built_from = None
         self.xc = None                  # controller state, None before initialization
+        self.rng = None                 # sensor noise generator, None before initialization
+        self.noise = None               # this step's noise sample once drawn (None: not yet)
         support.init_slave(self, VARIABLES, self._output)
 
     def to_xml(self, model_options=None):
@@ -94,6 +110,8 @@ class FlexsatController(Fmi2Slave):
         support.refuse_in_error(self, "exit initialization mode")
         self._build()
         self.xc = np.zeros(self.matrices[0].shape[0])
+        self.rng = np.random.default_rng(self.values["seed"])
+        self.noise = None
         self.phase = "step"
 
     @support.guarded(default=lambda t, h: False)
@@ -105,18 +123,21 @@ class FlexsatController(Fmi2Slave):
                              f"time dt = {dt!r} s: each doStep advances exactly one sample")
         a, b, _, _ = self.matrices
         self.xc = a @ self.xc + b * self._error()
+        self.noise = None
         self.time = float(current_time) + step_size
         return True
 
     @support.guarded(default=lambda: {"invalid": "the FMU state could not be taken"})
     def _get_fmu_state(self):
-        return support.base_state(self, MODEL, x=None if self.xc is None else self.xc.tolist())
+        return support.base_state(self, MODEL, x=None if self.xc is None else self.xc.tolist(),
+                                  rng=None if self.rng is None else self.rng.bit_generator.state,
+                                  noise=self.noise)
 
     @support.guarded()
     def _set_fmu_state(self, state):
         support.restore_base(self, state, MODEL)
         if state["x"] is None:
-            self.xc = None
+            self.xc = self.rng = self.noise = None
             return
         self._build()
         xc = np.array(state["x"], dtype=float)
@@ -124,6 +145,10 @@ class FlexsatController(Fmi2Slave):
             raise ValueError(f"the state has {xc.size} controller states, the controller "
                              f"{self.matrices[0].shape[0]}")
         self.xc = xc
+        self.rng = np.random.default_rng(self.values["seed"])
+        if state.get("rng") is not None:
+            self.rng.bit_generator.state = state["rng"]
+        self.noise = None if state.get("noise") is None else float(state["noise"])
 
     def _build(self):
         parameters = tuple(self.values[name] for name in PARAMETERS)
@@ -131,8 +156,19 @@ class FlexsatController(Fmi2Slave):
             self.matrices = build_controller(self.values)
             self.built_from = parameters
 
+    def _measured(self):
+        # as controllers.sensors.Sensor.measure (bias 0, no quantization); one draw per step
+        value = self.values["attitude"] + 0.0
+        noise_std = self.values["noise_std"]
+        if noise_std:
+            if self.noise is None:
+                rng = self.rng if self.rng is not None else np.random.default_rng(self.values["seed"])
+                self.noise = float(rng.standard_normal())
+            value += noise_std * self.noise
+        return value
+
     def _error(self):
-        return self.values["attitude"] - self.values["attitude_reference"]
+        return self._measured() - self.values["attitude_reference"]
 
     def _output(self, name):
         # direct feed-through: the torque of the current state and the current inputs

@@ -1,4 +1,4 @@
-"""FMI entry module of the flexsat thruster FMU: the triangular microthruster disturbance.
+"""FMI entry module of the flexsat thruster FMU: the microthruster disturbance and the control thrusters.
 
 pythonfmu imports this module (its name is in resources/slavemodule.txt)
 and instantiates the Fmi2Slave subclass it finds in it.  The model itself
