@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, write_results
+from common import OneLineParser, open_figures, save_figure, write_results
 from statespace import Satellite, natural_modes
 from statespace.finite_element import finite_element_modes
 from statespace.forced_response import PeriodicResponse, check_damping
@@ -145,10 +145,7 @@ def plot_figures(out, satellite, modes, peaks, sweep_peaks, buckling, zeta, wors
     ax.set_ylabel("peak root bending moment (ft lb)")
     ax.set_title(f"{satellite.name}: peak root moment at each resonance (Frisch Figure 29)", fontsize=9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "figure_29_resonant_root_moments.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    path = save_figure(fig, out / "figure_29_resonant_root_moments.png")
     written.append(path)
 
     # build-up from rest of the root moment at the worst resonance
@@ -168,10 +165,7 @@ def plot_figures(out, satellite, modes, peaks, sweep_peaks, buckling, zeta, wors
     ax.set_title(f"Build-up at the worst resonance: mode {worst.n}, t2 = {worst.period_s:.4g} s, "
                  f"zeta = {zeta:g} (e-folding {e_fold / 3600:.3g} h)", fontsize=9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "resonant_build_up_worst_mode.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    path = save_figure(fig, out / "resonant_build_up_worst_mode.png")
     written.append(path)
     return written
 

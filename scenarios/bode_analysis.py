@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, write_results
+from common import OneLineParser, open_figures, save_figure, write_results
 from controllers.attitude import pd_controller
 from statespace import Satellite, natural_modes
 from statespace.bode import plot_bode
@@ -58,9 +58,7 @@ def plot_loop(path, analysis, title):
     ax_mag.grid(True, which="both", lw=0.3)
     ax_phase.grid(True, which="both", lw=0.3)
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None):

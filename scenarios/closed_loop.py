@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, write_results
+from common import OneLineParser, open_figures, save_figure, write_results
 from controllers.attitude import LinearController, discrete_controller, pd_controller
 from controllers.closed_loop import ClosedLoop
 from controllers.sensors import Sensor
@@ -103,9 +103,7 @@ def plot(path, result, title, units):
     for ax in axes:
         ax.grid(True, lw=0.3)
     fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None):

@@ -34,8 +34,6 @@ for the actuated loop, with the firings) and results.json (maximum differences, 
 (default out/closed_loop_fmu).  SI units throughout.
 """
 
-import argparse
-import json
 import math
 import sys
 import time
@@ -43,14 +41,9 @@ from pathlib import Path
 
 import numpy as np
 
+from common import OneLineParser, save_figure, write_results
 from fmu.master import (ACTUATED_SIGNALS, FMUS, SIGNALS, LoopSpec, closed_loop_reference, cosimulate,
                         python_control_loop, relative_difference)
-
-
-class OneLineParser(argparse.ArgumentParser):
-    def error(self, message):
-        print(f"error: {message}", file=sys.stderr)
-        sys.exit(2)
 
 
 def plot(path, fmu_run, reference, spec):
@@ -72,9 +65,7 @@ def plot(path, fmu_run, reference, spec):
         ax.grid(True, lw=0.3)
     fig.suptitle(f"ATS-D hold, {spec.n_modes} modes, PD {spec.bandwidth:g} rad/s, dt {spec.dt:g} s: "
                  f"three FMUs against python-control", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_actuated(path, fmu_run, reference, spec):
@@ -98,9 +89,7 @@ def plot_actuated(path, fmu_run, reference, spec):
         ax.grid(True, lw=0.3)
     fig.suptitle(f"ATS-D slew {spec.slew:g} rad, {spec.n_modes} modes, PD {spec.bandwidth:g} rad/s, PWPF "
                  f"thrusters {spec.max_torque:.3g} N m, dt {spec.dt:g} s: FMUs against ClosedLoop", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def main(argv=None):
@@ -198,7 +187,7 @@ def main(argv=None):
     results["timings_s"] = timings
     plot(out / "closed_loop_fmu.png", fmu_run, reference, spec)
     plot_actuated(out / "closed_loop_fmu_actuated.png", fmu_actuated, reference_actuated, actuated)
-    (out / "results.json").write_text(json.dumps(results, indent=2))
+    write_results(out / "results.json", results)
     print(f"{steps} steps of {spec.dt} s: FMUs {timings['fmu_loop_s']:.1f} s, python-control "
           f"{timings['python_control_s']:.1f} s")
     print(f"FMU vs python-control, max relative difference: attitude {relative['attitude']:.1e}, "

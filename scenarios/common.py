@@ -37,3 +37,12 @@ def open_figures(paths):
     """Open each figure with the desktop's viewer (``--show``)."""
     for path in paths:
         subprocess.Popen(["xdg-open", str(path)])
+
+
+def save_figure(fig, path):
+    """Lay out, save at 120 dpi and close a matplotlib figure; returns `path`."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

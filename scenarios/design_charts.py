@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, write_results
+from common import OneLineParser, open_figures, save_figure, write_results
 from statespace import Satellite, natural_modes
 from statespace.design_charts import body_to_boom_pair_inertia_at_root, tip_to_boom_mass_at_root
 
@@ -54,11 +54,7 @@ def chart(out, name, title, ylabel, curves, marks):
     ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", lw=0.3)
     ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    path = out / name
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / name)
 
 
 def main(argv=None):
