@@ -64,7 +64,7 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 
-from statespace.signals import FMI_BASE_UNITS, fmi_unit
+from statespace.signals import FMI_BASE_UNITS, SATELLITE_QUANTITIES, fmi_unit
 
 HERE = Path(__file__).resolve().parent
 TEMPLATE_DIR = HERE / "native"
@@ -80,16 +80,6 @@ NOMINAL_INPUT = 1e-3     # N, N m: the input scale behind the states' nominal va
 #: unit name -> exponents of the SI base units (one table for every FMU: statespace.signals)
 UNITS = FMI_BASE_UNITS
 
-#: the satellite's quantities (attribute, unit, description), as in the pythonfmu plant FMU
-SATELLITE_QUANTITIES = (
-    ("body_mass", "kg", "mass of the rigid body without booms and tips"),
-    ("body_inertia", "kg.m2", "rotational inertia of the rigid body about its centre of mass"),
-    ("body_radius", "m", "distance from the centre of mass to each boom root"),
-    ("boom_length", "m", "length of one boom"),
-    ("boom_mass_per_length", "kg/m", "mass per unit length of each boom"),
-    ("boom_bending_stiffness", "N.m2", "bending stiffness EI of each boom"),
-    ("tip_mass", "kg", "point mass at each boom tip"),
-)
 
 ZETA_DESCRIPTION = "viscous damping ratio of every flexible mode, in [0, 1)"
 

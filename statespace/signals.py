@@ -4,7 +4,8 @@ The same names are used by the python-control plant, the FMU variables and
 the result files.  Units are given per unit system; FMU variables are SI.
 """
 
-__all__ = ["INPUTS", "OUTPUTS", "signal_unit", "signal_description", "FMI_BASE_UNITS", "fmi_unit"]
+__all__ = ["INPUTS", "OUTPUTS", "signal_unit", "signal_description", "FMI_BASE_UNITS", "fmi_unit",
+           "SATELLITE_QUANTITIES"]
 
 #: name -> (kind, description); kind selects the unit.
 INPUTS = {
@@ -44,6 +45,19 @@ FMI_BASE_UNITS = {
     "rad/s": {"rad": 1, "s": -1},
     "s": {"s": 1},
 }
+
+
+#: the `Satellite` quantities as FMU variables: (attribute, SI unit in FMI
+#: spelling, description), shared by the pythonfmu and the native plant FMUs
+SATELLITE_QUANTITIES = (
+    ("body_mass", "kg", "mass of the rigid body without booms and tips"),
+    ("body_inertia", "kg.m2", "rotational inertia of the rigid body about its centre of mass"),
+    ("body_radius", "m", "distance from the centre of mass to each boom root"),
+    ("boom_length", "m", "length of one boom"),
+    ("boom_mass_per_length", "kg/m", "mass per unit length of each boom"),
+    ("boom_bending_stiffness", "N.m2", "bending stiffness EI of each boom"),
+    ("tip_mass", "kg", "point mass at each boom tip"),
+)
 
 
 def fmi_unit(name):

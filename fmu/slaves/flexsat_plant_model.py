@@ -42,15 +42,7 @@ MAX_MODES = 400          # flexible modes the FMU accepts (cost and conditioning
 CACHE_SIZE = 16          # step sizes whose exact update is kept
 
 _ATS_D = statespace.Satellite.ats_d().to_si()
-SATELLITE_PARAMETERS = (
-    ("body_mass", "kg", "mass of the rigid body without booms and tips"),
-    ("body_inertia", "kg.m2", "rotational inertia of the rigid body about its centre of mass"),
-    ("body_radius", "m", "distance from the centre of mass to each boom root"),
-    ("boom_length", "m", "length of one boom"),
-    ("boom_mass_per_length", "kg/m", "mass per unit length of each boom"),
-    ("boom_bending_stiffness", "N.m2", "bending stiffness EI of each boom"),
-    ("tip_mass", "kg", "point mass at each boom tip"),
-)
+SATELLITE_PARAMETERS = signals.SATELLITE_QUANTITIES
 INPUT_NAMES = tuple(signals.INPUTS)
 OUTPUT_NAMES = tuple(signals.OUTPUTS)
 
