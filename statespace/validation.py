@@ -24,9 +24,17 @@ def positive_number(name, value, allow_zero=False, unit=""):
     return value
 
 
-def count_at_least(name, value, minimum=1, what=""):
-    """`value` as an int if it is an integer >= `minimum` (bools are refused)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+def count_at_least(name, value, minimum=1, what="", maximum=None):
+    """`value` as an int if it is an integer >= `minimum` (and <= `maximum`; bools are refused).
+
+    Raises
+    ------
+    ValueError
+        Naming `name`, the value and the accepted range.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum \
+            or (maximum is not None and value > maximum):
         detail = f" ({what})" if what else ""
-        raise ValueError(f"{name} must be an integer >= {minimum}{detail}, got {value!r}")
+        accepted = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise ValueError(f"{name} must be an integer {accepted}{detail}, got {value!r}")
     return int(value)

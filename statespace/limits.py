@@ -1,0 +1,32 @@
+"""Upper bounds on every count and size a caller can ask for, checked before any work.
+
+Each bound keeps one request within seconds and within the memory of an
+ordinary workstation; a request past it raises `ValueError` naming the
+parameter, its value and the accepted range, instead of running for hours
+or asking numpy for hundreds of GiB.  The scripts, the FMU builders and the
+FMUs use these same numbers.
+
+MAX_MODES : int
+    Flexible modes in one mode set, plant or FMU (2000: a plant of 4004
+    states, whose dense A takes 128 MB; the modes themselves take 0.05 s).
+MAX_FREQUENCY_POINTS : int
+    Frequencies in one frequency response (1e6: 16 MB per input/output pair).
+MAX_RESPONSE_VALUES : int
+    Complex values (outputs x inputs x frequencies) in one frequency
+    response, 2e7 (320 MB).
+MAX_SIMULATION_STEPS : int
+    Fixed steps in one closed-loop simulation or co-simulation (1e7: 116 days
+    at 1 s, 11.6 days at 0.1 s; each recorded signal takes 80 MB).
+MAX_STATIONS : int
+    Named output stations of one plant or FMU.
+"""
+
+__all__ = ["MAX_MODES", "MAX_FREQUENCY_POINTS", "MAX_RESPONSE_VALUES", "MAX_SIMULATION_STEPS",
+           "MAX_STATIONS"]
+
+MAX_MODES = 2000
+MAX_FREQUENCY_POINTS = 1_000_000
+MAX_RESPONSE_VALUES = 20_000_000
+MAX_SIMULATION_STEPS = 10_000_000
+MAX_STATIONS = 100
+
