@@ -18,7 +18,8 @@ __all__ = ["discretize", "zoh_blocks", "ModalStepper"]
 import control
 import numpy as np
 
-from .plant import modal_parameters
+from .plant import check_modal_plant, modal_parameters
+from .validation import positive_number
 
 
 def _one_minus_exp_times_one_plus(a):
@@ -59,33 +60,37 @@ def zoh_blocks(omega, zeta, dt):
     gamma : ndarray, shape (n, 2)
         integral_0^dt exp(A_j s) ds [0, 1]^T.
     """
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a finite number > 0 s, got {dt!r}")
+    dt = positive_number("dt", dt, unit="s")
     omega = np.asarray(omega, float)
     zeta = np.asarray(zeta, float)
     n = omega.size
     phi = np.zeros((n, 2, 2))
     gamma = np.zeros((n, 2))
-    rigid = omega == 0
-    phi[rigid] = [[1.0, dt], [0.0, 1.0]]
-    gamma[rigid] = [dt**2 / 2, dt]
-    w, z = omega[~rigid], zeta[~rigid]
-    wd = w * np.sqrt(1 - z**2)
-    a, c = z * w * dt, wd * dt
-    decay = np.exp(-a)
-    cos = np.cos(c)
-    sinc = np.sin(c) / np.where(c == 0, 1.0, c)
-    sinc = np.where(c == 0, 1.0, sinc)
-    # (a/c) sin c = a * sinc(c)
-    phi11 = decay * (cos + a * sinc)
-    phi12 = decay * dt * sinc              # sin(c) / w_d
-    phi21 = -w**2 * phi12
-    phi22 = decay * (cos - a * sinc)
-    # 1 - phi11 = [1 - e^-a (1 + a)] + a e^-a (1 - sinc c) + 2 e^-a sin^2(c/2)
-    one_minus_phi11 = (_one_minus_exp_times_one_plus(a) + a * decay * _one_minus_sinc(c)
-                       + 2 * decay * np.sin(c / 2)**2)
-    phi[~rigid] = np.stack([np.stack([phi11, phi12], -1), np.stack([phi21, phi22], -1)], -2)
-    gamma[~rigid] = np.stack([one_minus_phi11 / w**2, phi12], -1)
+    # an absurd dt overflows somewhere below; the result is checked as a whole
+    with np.errstate(over="ignore", invalid="ignore"):
+        rigid = omega == 0
+        phi[rigid] = [[1.0, dt], [0.0, 1.0]]
+        gamma[rigid] = [np.float64(dt)**2 / 2, dt]
+        w, z = omega[~rigid], zeta[~rigid]
+        wd = w * np.sqrt(1 - z**2)
+        a, c = z * w * dt, wd * dt
+        decay = np.exp(-a)
+        cos = np.cos(c)
+        sinc = np.sin(c) / np.where(c == 0, 1.0, c)
+        sinc = np.where(c == 0, 1.0, sinc)
+        # (a/c) sin c = a * sinc(c)
+        phi11 = decay * (cos + a * sinc)
+        phi12 = decay * dt * sinc              # sin(c) / w_d
+        phi21 = -w**2 * phi12
+        phi22 = decay * (cos - a * sinc)
+        # 1 - phi11 = [1 - e^-a (1 + a)] + a e^-a (1 - sinc c) + 2 e^-a sin^2(c/2)
+        one_minus_phi11 = (_one_minus_exp_times_one_plus(a) + a * decay * _one_minus_sinc(c)
+                           + 2 * decay * np.sin(c / 2)**2)
+        phi[~rigid] = np.stack([np.stack([phi11, phi12], -1), np.stack([phi21, phi22], -1)], -2)
+        gamma[~rigid] = np.stack([one_minus_phi11 / w**2, phi12], -1)
+    if not (np.all(np.isfinite(phi)) and np.all(np.isfinite(gamma))):
+        raise ValueError(f"dt = {dt!r} s is too long: the exact step overflows floating point "
+                         f"(the rigid-body term dt^2/2, or w dt of the fastest mode)")
     return phi, gamma
 
 
@@ -110,8 +115,7 @@ def discretize(system, dt):
     Matches ``control.c2d(system, dt, 'zoh')`` (a matrix exponential) to
     round-off, at a cost linear in the number of modes.
     """
-    if not control.isctime(system, strict=True):
-        raise ValueError("system must be continuous-time")
+    check_modal_plant(system)
     omega, zeta = modal_parameters(system)
     b = np.asarray(system.B, float)
     if np.any(b[0::2] != 0):
@@ -142,6 +146,7 @@ class ModalStepper:
     """
 
     def __init__(self, system, dt):
+        check_modal_plant(system)
         omega, zeta = modal_parameters(system)
         self.phi, gamma = zoh_blocks(omega, zeta, dt)
         b = np.asarray(system.B, float)[1::2]            # (modes, inputs)

@@ -85,6 +85,10 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .limits import MAX_ELEMENTS_PER_BOOM
+from .modes import check_satellite
+from .validation import count_at_least
+
 SYMMETRIC, ANTISYMMETRIC = "symmetric", "antisymmetric"
 FAMILIES = (SYMMETRIC, ANTISYMMETRIC)
 
@@ -295,7 +299,8 @@ def assemble_system(satellite, elements_per_boom):
     -------
     FiniteElementSystem
     """
-    n = _check_int("elements_per_boom", elements_per_boom, 1, "number of beam elements per boom")
+    n = count_at_least("elements_per_boom", elements_per_boom, 1, "number of beam elements per boom",
+                       maximum=MAX_ELEMENTS_PER_BOOM)
     sat = satellite
     h = sat.boom_length / n
     k_element, m_element = beam_element_matrices(h, sat.boom_bending_stiffness,
@@ -370,17 +375,6 @@ def bending_strain_energy(system, vectors, others=None):
 
 
 # -- the eigenproblem ------------------------------------------------------------
-def _check_int(name, value, minimum, meaning, maximum=None):
-    bad = isinstance(value, bool) or not isinstance(value, (int, np.integer))
-    if not bad:
-        bad = value < minimum or (maximum is not None and value > maximum)
-    if bad:
-        upper = "inf)" if maximum is None else f"{maximum}]"
-        raise ValueError(f"{name} must be an integer in [{minimum}, {upper} "
-                         f"({meaning}), got {value!r}")
-    return int(value)
-
-
 def _lowest_eigenpairs(system, k):
     """The k lowest eigenpairs of K x = lambda M x, eigenvalues increasing.
 
@@ -466,9 +460,9 @@ def _check_rigid_pair(system, rigid, vectors):
     outside = _remove_rigid_components(system, rigid, vectors)
     error = np.sqrt(np.einsum("ik,ik->k", outside, system.mass @ outside)).max()
     if error > 1e-3:
-        raise RuntimeError("the two lowest finite-element modes are not the rigid-body "
-                           f"modes (flexible part {error:.2g}): a flexible frequency too "
-                           "close to zero for this model")
+        raise ValueError("the two lowest finite-element modes are not the rigid-body "
+                         f"modes (flexible part {error:.2g}): a flexible frequency too "
+                         "close to zero for this model (fewer elements_per_boom condition it better)")
     # the two zero eigenvalues are repeated: the solver returns any mix of
     # translation and rotation; recover the pure ones, (v, theta) = (1, 0), (0, 1)
     pure = vectors @ np.linalg.solve(vectors[:2, :], np.eye(2))
@@ -646,7 +640,10 @@ def finite_element_modes(satellite, count, elements_per_boom=200):
         Number of flexible modes, in [1, 4 * elements_per_boom].  Only modes
         with ``lambda L0`` well below ``elements_per_boom`` are accurate.
     elements_per_boom : int, default 200
-        Number of equal elements on each boom, >= 1.
+        Number of equal elements on each boom, 1 ..
+        `statespace.limits.MAX_ELEMENTS_PER_BOOM` (2000; past a few
+        thousand the stiffness matrix, growing as 1/h^3, is too ill
+        conditioned to resolve the rigid-body modes).
 
     Returns
     -------
@@ -665,10 +662,11 @@ def finite_element_modes(satellite, count, elements_per_boom=200):
     discretization error of omega is about ``(lambda h)^4 / 1440`` relative
     (h = L0 / elements_per_boom), from above.
     """
-    n = _check_int("elements_per_boom", elements_per_boom, 1,
-                   "number of beam elements per boom")
-    count = _check_int("count", count, 1, "number of flexible modes; at most "
-                       "4 * elements_per_boom", maximum=4 * n)
+    check_satellite(satellite)
+    n = count_at_least("elements_per_boom", elements_per_boom, 1, "number of beam elements per boom",
+                       maximum=MAX_ELEMENTS_PER_BOOM)
+    count = count_at_least("count", count, 1, "number of flexible modes; at most "
+                           "4 * elements_per_boom", maximum=4 * n)
     system = assemble_system(satellite, n)
     values, vectors, family, rigid_values, rigid = solve_modes(system, count)
 

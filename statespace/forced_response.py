@@ -32,14 +32,20 @@ def check_damping(zeta, count):
 
     `zeta` is one number for all modes or one per mode.
     """
-    values = np.asarray(zeta, float)
+    accepted = "a number in [0, 1) (viscous modal damping ratio) or one per mode"
+    if zeta is None or isinstance(zeta, (str, bytes, bool)):
+        raise ValueError(f"zeta must be {accepted}, got {zeta!r}")
+    try:
+        values = np.asarray(zeta, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"zeta must be {accepted}, got {zeta!r}") from None
+    bad = ~np.isfinite(values) | (values < 0) | (values >= 1)
+    if np.any(bad):
+        raise ValueError(f"zeta must be in [0, 1) (viscous modal damping ratio), got {float(values[bad].flat[0])!r}")
     if values.ndim == 0:
         values = np.full(count, float(values))
     if values.shape != (count,):
         raise ValueError(f"zeta must be a number or have shape ({count},), got shape {values.shape}")
-    bad = ~np.isfinite(values) | (values < 0) | (values >= 1)
-    if np.any(bad):
-        raise ValueError(f"zeta must be in [0, 1) (viscous modal damping ratio), got {float(values[bad][0])!r}")
     return values
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .limits import MAX_HARMONICS
 from .validation import count_at_least, positive_number
 
 
@@ -69,7 +70,7 @@ def _check_positive(name, value):
 
 
 def _check_harmonics(harmonics):
-    return count_at_least("harmonics", harmonics)
+    return count_at_least("harmonics", harmonics, 1, "Fourier harmonics kept", maximum=MAX_HARMONICS)
 
 
 def triangular_wave(peak, rise_time_s, period_s, harmonics=60):

@@ -93,6 +93,12 @@ class BoomBoundary:
         if math.isinf(self.radius_ratio):
             raise ValueError("radius_ratio must be finite")
 
+    def describe(self):
+        """The ratios in one line, for error messages."""
+        return (f"{self.family} family, tip mass ratio {self.tip_mass_ratio:.3g}, root mass ratio "
+                f"{self.root_mass_ratio:.3g}, root inertia ratio {self.root_inertia_ratio:.3g}, "
+                f"radius ratio {self.radius_ratio:.3g}")
+
     @property
     def root_clamped(self):
         """True when the root cannot move (infinite body mass or inertia)."""
@@ -509,7 +515,8 @@ def family_roots(boundary, count=None, upper=None):
     counts = roots_below(grid, boundary)
     while counts[0] > 0:
         if grid[0] < 1e-6:
-            raise RuntimeError("a flexible root below lambda*L0 = 1e-6: parameters too extreme")
+            raise ValueError(f"a flexible root below lambda*L0 = 1e-6: the ratios of this satellite "
+                             f"({boundary.describe()}) are beyond what the exact solver resolves")
         lower = grid[0] * 0.25
         grid = np.concatenate([[lower], grid])
         counts = np.concatenate([roots_below([lower], boundary), counts])

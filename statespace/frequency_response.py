@@ -17,7 +17,12 @@ import control
 import numpy as np
 from scipy.optimize import brentq
 
-from .plant import modal_parameters
+from .limits import MAX_FREQUENCY_POINTS, MAX_RESPONSE_VALUES
+from .plant import check_modal_plant, modal_parameters
+from .validation import count_at_least
+
+#: modal blocks x frequencies evaluated at once (bounds the temporary arrays to about 80 MB each)
+_CHUNK_VALUES = 10_000_000
 
 
 def _modal_data(system):
@@ -28,23 +33,49 @@ def _modal_data(system):
 
 
 def evaluate(system, omega):
-    """G(j omega) for every pair, shape (outputs, inputs, len(omega)), complex."""
+    """G(j omega) for every pair, shape (outputs, inputs, len(omega)), complex.
+
+    Evaluated in chunks of frequencies, so that the temporary arrays stay
+    bounded whatever the number of modes and frequencies.
+    """
     w_n, zeta, c_pos, c_vel, b, d = _modal_data(system)
     w = np.asarray(omega, float)
     outputs, inputs = d.shape
     # residues of each block on each pair, shape (blocks, outputs * inputs)
     r_pos = (c_pos.T[:, :, None] * b[:, None, :]).reshape(w_n.size, -1)
     r_vel = (c_vel.T[:, :, None] * b[:, None, :]).reshape(w_n.size, -1)
-    # 1 / (w_j^2 - w^2 + 2 i zeta_j w_j w), split into real and imaginary parts
-    re = (w_n**2)[:, None] - w[None, :]**2
-    im = 2 * (zeta * w_n)[:, None] * w[None, :]
-    norm = re**2 + im**2
-    f_re, f_im = re / norm, -im / norm
-    # position part r_pos (f_re + i f_im); velocity part r_vel i w (f_re + i f_im)
-    real = r_pos.T @ f_re - r_vel.T @ (f_im * w)
-    imag = r_pos.T @ f_im + r_vel.T @ (f_re * w)
-    response = (real + 1j * imag).reshape(outputs, inputs, w.size)
-    return response + d[:, :, None]
+    response = np.empty((outputs * inputs, w.size), complex)
+    chunk = max(1, _CHUNK_VALUES // max(w_n.size, outputs * inputs, 1))
+    for start in range(0, w.size, chunk):
+        part = w[start:start + chunk]
+        # 1 / (w_j^2 - w^2 + 2 i zeta_j w_j w), split into real and imaginary parts
+        re = (w_n**2)[:, None] - part[None, :]**2
+        im = 2 * (zeta * w_n)[:, None] * part[None, :]
+        norm = re**2 + im**2
+        f_re, f_im = re / norm, -im / norm
+        # position part r_pos (f_re + i f_im); velocity part r_vel i w (f_re + i f_im)
+        response[:, start:start + chunk].real = r_pos.T @ f_re - r_vel.T @ (f_im * part)
+        response[:, start:start + chunk].imag = r_pos.T @ f_im + r_vel.T @ (f_re * part)
+    return response.reshape(outputs, inputs, w.size) + d[:, :, None]
+
+
+def check_band(band):
+    """`band` as (low, high) floats with 0 < low < high < inf (rad/s)."""
+    try:
+        lo, hi = (float(x) for x in band)
+    except (TypeError, ValueError):
+        raise ValueError(f"band must be (low, high) with 0 < low < high rad/s, got {band!r}") from None
+    if not (0 < lo < hi < np.inf):
+        raise ValueError(f"band must be (low, high) with 0 < low < high < inf rad/s, got {band!r}")
+    return lo, hi
+
+
+def check_signal(system, kind, name):
+    labels = system.output_labels if kind == "output" else system.input_labels
+    if name not in labels:
+        raise ValueError(f"{kind} {name!r} is not an {kind} of {system.name!r}; its {kind}s are "
+                         f"{', '.join(labels)}")
+    return labels.index(name)
 
 
 def anti_resonances(system, output, input, band=None):
@@ -54,8 +85,9 @@ def anti_resonances(system, output, input, band=None):
     monotone between consecutive contributing poles, so each sign change
     brackets one anti-resonance; found with Brent's method.
     """
+    check_modal_plant(system)
+    o, i = check_signal(system, "output", output), check_signal(system, "input", input)
     w_n, _, c_pos, c_vel, b, d = _modal_data(system)
-    o, i = system.output_labels.index(output), system.input_labels.index(input)
     residues = (c_pos[o] + c_vel[o]) * b[:, i]      # rate outputs: zeros where the position's are
     scale = np.abs(residues).max() if residues.size else 0.0
     keep = (np.abs(residues) > 1e-12 * scale) & (w_n > 0)
@@ -94,15 +126,16 @@ def frequency_grid(system, band=None, points=1000):
         rad/s; default a decade below the first flexible mode to a decade
         above the last.
     points : int
-        Log-spaced points before the modal ones are added.
+        Log-spaced points before the modal ones are added, 2 ..
+        `statespace.limits.MAX_FREQUENCY_POINTS`.
     """
+    check_modal_plant(system)
+    points = count_at_least("points", points, 2, "log-spaced frequencies", maximum=MAX_FREQUENCY_POINTS)
     w_n, zeta = modal_parameters(system)
     flexible = w_n[w_n > 0]
     if band is None:
         band = (0.1 * flexible.min(), 10 * flexible.max()) if flexible.size else (1e-3, 1e3)
-    lo, hi = band
-    if not (0 < lo < hi):
-        raise ValueError(f"band must be (low, high) with 0 < low < high rad/s, got {band}")
+    lo, hi = check_band(band)
     special = [flexible, flexible * (1 - zeta[w_n > 0]), flexible * (1 + zeta[w_n > 0])]
     for output in system.output_labels:
         for input in system.input_labels:
@@ -110,6 +143,20 @@ def frequency_grid(system, band=None, points=1000):
     grid = np.concatenate([np.geomspace(lo, hi, points)] + special)
     grid = np.unique(grid[(grid >= lo) & (grid <= hi)])
     return grid
+
+
+def check_frequencies(omega):
+    """`omega` as a 1-D float array of finite frequencies > 0 (rad/s), at most MAX_FREQUENCY_POINTS."""
+    try:
+        omega = np.asarray(omega, float)
+    except (TypeError, ValueError):
+        raise ValueError(f"omega must be a 1-D array of finite frequencies > 0 rad/s, got {omega!r}") from None
+    if omega.ndim != 1 or omega.size == 0 or np.any(~np.isfinite(omega)) or np.any(omega <= 0):
+        raise ValueError("omega must be a non-empty 1-D array of finite frequencies > 0 rad/s")
+    if omega.size > MAX_FREQUENCY_POINTS:
+        raise ValueError(f"omega has {omega.size} frequencies, more than {MAX_FREQUENCY_POINTS} "
+                         f"(statespace.limits.MAX_FREQUENCY_POINTS)")
+    return omega
 
 
 def frequency_response(system, omega=None, band=None, points=1000):
@@ -120,7 +167,10 @@ def frequency_response(system, omega=None, band=None, points=1000):
     system : control.StateSpace
         A continuous plant from `statespace.plant` (any outputs and inputs).
     omega : array_like, optional
-        Frequencies (rad/s).  Default: `frequency_grid(system, band, points)`.
+        Frequencies (rad/s), 1-D, finite, > 0.  Default:
+        `frequency_grid(system, band, points)`.  At most
+        `statespace.limits.MAX_RESPONSE_VALUES` complex values (outputs x
+        inputs x frequencies) in all.
 
     Returns
     -------
@@ -135,11 +185,15 @@ def frequency_response(system, omega=None, band=None, points=1000):
     >>> response.fresp.shape[:2]
     (7, 3)
     """
+    check_modal_plant(system)
     if omega is None:
         omega = frequency_grid(system, band, points)
-    omega = np.asarray(omega, float)
-    if omega.ndim != 1 or np.any(~np.isfinite(omega)) or np.any(omega <= 0):
-        raise ValueError("omega must be a 1-D array of finite frequencies > 0 rad/s")
+    omega = check_frequencies(omega)
+    pairs = system.noutputs * system.ninputs
+    if pairs * omega.size > MAX_RESPONSE_VALUES:
+        raise ValueError(f"omega: {omega.size} frequencies x {pairs} input/output pairs is more than the "
+                         f"{MAX_RESPONSE_VALUES} values one response may hold "
+                         f"(statespace.limits.MAX_RESPONSE_VALUES); select fewer pairs or frequencies")
     values = evaluate(system, omega)
     return control.FrequencyResponseData(values, omega, inputs=system.input_labels,
                                          outputs=system.output_labels, name=system.name)

@@ -7,8 +7,12 @@ or asking numpy for hundreds of GiB.  The scripts, the FMU builders and the
 FMUs use these same numbers.
 
 MAX_MODES : int
-    Flexible modes in one mode set, plant or FMU (2000: a plant of 4004
-    states, whose dense A takes 128 MB; the modes themselves take 0.05 s).
+    Flexible modes kept in one plant or FMU (2000: a plant of 4004 states,
+    whose dense A takes 128 MB).
+MAX_MODE_SET : int
+    Flexible modes in one set of natural modes (`natural_modes`, the
+    modes summed by a static correction, a resonance survey's model):
+    10,000, found in about 0.3 s.
 MAX_FREQUENCY_POINTS : int
     Frequencies in one frequency response (1e6: 16 MB per input/output pair).
 MAX_RESPONSE_VALUES : int
@@ -19,14 +23,25 @@ MAX_SIMULATION_STEPS : int
     at 1 s, 11.6 days at 0.1 s; each recorded signal takes 80 MB).
 MAX_STATIONS : int
     Named output stations of one plant or FMU.
+MAX_HARMONICS : int
+    Fourier harmonics of one periodic forcing (1e5: the response over a
+    period then costs modes x harmonics x samples operations).
+MAX_ELEMENTS_PER_BOOM : int
+    Beam elements per boom of the finite-element model (2000 take 1-2 s;
+    at 10,000 its stiffness matrix is too ill conditioned to resolve the
+    rigid-body modes).
 """
 
-__all__ = ["MAX_MODES", "MAX_FREQUENCY_POINTS", "MAX_RESPONSE_VALUES", "MAX_SIMULATION_STEPS",
-           "MAX_STATIONS"]
+__all__ = ["MAX_MODES", "MAX_MODE_SET", "MAX_FREQUENCY_POINTS", "MAX_RESPONSE_VALUES", "MAX_SIMULATION_STEPS",
+           "MAX_STATIONS", "MAX_ELEMENTS_PER_BOOM",
+           "MAX_HARMONICS"]
 
 MAX_MODES = 2000
+MAX_MODE_SET = 10_000
 MAX_FREQUENCY_POINTS = 1_000_000
 MAX_RESPONSE_VALUES = 20_000_000
 MAX_SIMULATION_STEPS = 10_000_000
 MAX_STATIONS = 100
+MAX_ELEMENTS_PER_BOOM = 2000
+MAX_HARMONICS = 100_000
 

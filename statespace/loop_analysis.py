@@ -18,8 +18,8 @@ import control
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from .frequency_response import evaluate, frequency_grid
-from .plant import modal_parameters
+from .frequency_response import check_signal, check_frequencies, evaluate, frequency_grid
+from .plant import check_modal_plant, modal_parameters
 
 
 @dataclass(frozen=True)
@@ -145,13 +145,21 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     -------
     LoopAnalysis
     """
-    o = plant_system.output_labels.index(output)
-    i = plant_system.input_labels.index(input)
+    if isinstance(plant_system, control.StateSpace) and not control.isctime(plant_system, strict=True):
+        raise ValueError(f"plant_system is discrete-time (dt = {plant_system.dt!r} s): analyze_loop takes "
+                         f"the continuous plant and controller; margins of the sampled loop are not "
+                         f"available yet")
+    check_modal_plant(plant_system, "plant_system")
+    if not isinstance(controller, control.LTI) or not control.isctime(controller) \
+            or controller.ninputs != 1 or controller.noutputs != 1:
+        raise ValueError(f"controller must be a continuous-time SISO control.LTI system, got {controller!r}")
+    o = check_signal(plant_system, "output", output)
+    i = check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
     if omega is None:
         base = frequency_grid(plant_system, band, points=4000)
         omega = np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])]))
-    omega = np.asarray(omega, float)
+    omega = check_frequencies(omega)
 
     def loop_at(w):
         w = np.atleast_1d(np.asarray(w, float))

@@ -24,6 +24,8 @@ import numpy as np
 
 from .frequency_equation import BoomBoundary, family_roots, mode_coefficients, roots_below
 from .mode_shapes import basis_gram_matrix, shape_derivatives
+from .limits import MAX_MODE_SET
+from .satellite import Satellite
 from .validation import count_at_least
 
 SYMMETRIC, ANTISYMMETRIC = "symmetric", "antisymmetric"
@@ -44,7 +46,7 @@ def boom_boundary(satellite, family):
 
 
 def _check_count(count):
-    return count_at_least("count", count, 1, "number of flexible modes")
+    return count_at_least("count", count, 1, "number of flexible modes", maximum=MAX_MODE_SET)
 
 
 class NaturalModes:
@@ -174,13 +176,17 @@ class NaturalModes:
         on_1 = u >= sat.body_radius
         on_2 = u <= -sat.body_radius
         body = ~(on_1 | on_2)
+        # |u| - R may land an ulp beyond L0 at the tips ((R + L0) - R != L0
+        # in floating point): the distance from the root is clipped to the boom
         if np.any(on_1):
-            out[:, on_1] = self._boom_derivative(u[on_1] - sat.body_radius, order)
+            out[:, on_1] = self._boom_derivative(np.minimum(u[on_1] - sat.body_radius, sat.boom_length),
+                                                 order)
         if np.any(on_2):
             # boom 2 is boom 1 reflected: w(-u) = +-w(u), so each derivative
             # order flips sign once more
             sign = self._reflection()[:, None] * (-1.0)**order
-            out[:, on_2] = sign * self._boom_derivative(-u[on_2] - sat.body_radius, order)
+            out[:, on_2] = sign * self._boom_derivative(np.minimum(-u[on_2] - sat.body_radius,
+                                                                   sat.boom_length), order)
         if np.any(body) and order < 2:
             root = self._boom_derivative([0.0], 0)[:, 0]
             slope = self._boom_derivative([0.0], 1)[:, 0]
@@ -324,7 +330,7 @@ def natural_modes(satellite, count):
     ----------
     satellite : Satellite
     count : int
-        Number of flexible modes, >= 1.
+        Number of flexible modes, 1 .. `statespace.limits.MAX_MODE_SET` (10,000).
 
     Returns
     -------
@@ -339,7 +345,29 @@ def natural_modes(satellite, count):
     ['symmetric', 'antisymmetric', 'symmetric', 'antisymmetric']
     """
     count = _check_count(count)
+    check_satellite(satellite)
     boundaries = {f: boom_boundary(satellite, f) for f in (SYMMETRIC, ANTISYMMETRIC)}
+    try:
+        beta, family = _lowest_roots(boundaries, count)
+    except np.linalg.LinAlgError as error:
+        beta = None
+        reason = str(error)
+    else:
+        reason = "non-finite or non-positive roots"
+    if beta is None or not np.all(np.isfinite(beta) & (beta > 0)):
+        ratios = "; ".join(b.describe() for b in boundaries.values())
+        raise ValueError(f"the exact solver broke down ({reason}) for the ratios of this satellite "
+                         f"({ratios}): they are beyond what it resolves")
+    coefficients = np.empty((count, 4))
+    for f in (SYMMETRIC, ANTISYMMETRIC):
+        mask = family == f
+        if np.any(mask):
+            coefficients[mask] = _normalized_coefficients(satellite, f, beta[mask])
+    return NaturalModes(satellite, np.arange(1, count + 1), family, beta, coefficients)
+
+
+def _lowest_roots(boundaries, count):
+    """The `count` lowest roots lambda*L0 of both families, and their families."""
     # find a beta below which the two families hold at least `count` roots
     upper = (count / 2 + 2) * np.pi
     while sum(int(roots_below(upper, b)) for b in boundaries.values()) < count:
@@ -352,13 +380,13 @@ def natural_modes(satellite, count):
     beta = np.concatenate(betas)
     family = np.concatenate(families)
     order = np.argsort(beta, kind="stable")[:count]
-    beta, family = beta[order], family[order]
-    coefficients = np.empty((count, 4))
-    for f in (SYMMETRIC, ANTISYMMETRIC):
-        mask = family == f
-        if np.any(mask):
-            coefficients[mask] = _normalized_coefficients(satellite, f, beta[mask])
-    return NaturalModes(satellite, np.arange(1, count + 1), family, beta, coefficients)
+    return beta[order], family[order]
+
+
+def check_satellite(satellite):
+    """Raise ValueError unless `satellite` is a `Satellite` (the entry points' first check)."""
+    if not isinstance(satellite, Satellite):
+        raise ValueError(f"satellite must be a statespace.Satellite, got {type(satellite).__name__}")
 
 
 def rigid_body_modes(satellite):

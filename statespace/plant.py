@@ -18,16 +18,21 @@ centre, ``tip_deflection_1``/``_2`` (elastic, from the body-fixed axis),
 named stations.  See `statespace.signals` for units.
 """
 
-__all__ = ["plant", "modal_parameters", "Station"]
+__all__ = ["plant", "modal_parameters", "check_modal_plant", "modes_below", "Station"]
 
+import math
+import numbers
 from dataclasses import dataclass
 
 import control
 import numpy as np
 
 from .forced_response import check_damping
-from .modes import natural_modes, rigid_body_modes
+from .frequency_equation import roots_below
+from .limits import MAX_MODE_SET, MAX_MODES, MAX_STATIONS
+from .modes import boom_boundary, check_satellite, natural_modes, rigid_body_modes
 from .signals import INPUTS, OUTPUTS
+from .validation import count_at_least, positive_number
 
 
 @dataclass(frozen=True)
@@ -51,6 +56,13 @@ class Station:
     boom: int = 1
 
     def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ValueError(f"Station name must be an identifier (letters, digits, _), got {self.name!r}")
+        if isinstance(self.position, bool) or not isinstance(self.position, numbers.Real) \
+                or not math.isfinite(self.position):
+            raise ValueError(f"Station {self.name!r}: position must be a finite number, got {self.position!r}")
+        if self.boom not in (1, 2) or isinstance(self.boom, bool):
+            raise ValueError(f"Station {self.name!r}: boom must be 1 or 2, got {self.boom!r}")
         if self.quantity not in ("displacement", "bending_moment"):
             raise ValueError(f"Station quantity must be 'displacement' or 'bending_moment', "
                              f"got {self.quantity!r}")
@@ -62,31 +74,75 @@ def _select_modes(satellite, modes, omega_max):
     if (modes is None) == (omega_max is None):
         raise ValueError("give exactly one of modes (a count) or omega_max (a cut-off in rad/s)")
     if modes is not None:
-        if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 0:
-            raise ValueError(f"modes must be an integer >= 0 (flexible modes kept), got {modes!r}")
+        modes = count_at_least("modes", modes, 0, "flexible modes kept", maximum=MAX_MODES)
         return natural_modes(satellite, modes) if modes > 0 else None
-    if not (np.isfinite(omega_max) and omega_max > 0):
-        raise ValueError(f"omega_max must be a finite number > 0 rad/s, got {omega_max!r}")
-    count = 8
-    while True:
-        found = natural_modes(satellite, count)
-        if found.omega_rad_s[-1] > omega_max:
-            keep = int(np.count_nonzero(found.omega_rad_s <= omega_max))
-            return found[:keep] if keep else None
-        count *= 2
+    omega_max = positive_number("omega_max", omega_max, unit="rad/s")
+    # counted just above the cut-off first (a root at omega_max itself is
+    # counted either way), so that no mode is computed for an absurd cut-off
+    upper = modes_below(satellite, omega_max * (1 + 1e-9))
+    if upper > MAX_MODES:
+        raise ValueError(f"omega_max = {omega_max!r} rad/s keeps about {upper} flexible modes, more than "
+                         f"the {MAX_MODES} a plant may have (statespace.limits.MAX_MODES)")
+    found = natural_modes(satellite, upper + 1)
+    keep = int(np.count_nonzero(found.omega_rad_s <= omega_max))
+    return found[:keep] if keep else None
+
+
+def modes_below(satellite, omega_rad_s):
+    """The number of flexible modes with w < `omega_rad_s`, counted (Wittrick-Williams).
+
+    Counts far beyond `MAX_MODES` are estimated from the asymptote (each
+    family has one root per pi of lambda*L0) rather than counted.
+    """
+    beta = np.sqrt(omega_rad_s / satellite.frequency_scale)
+    if beta > (MAX_MODES + 8) * np.pi:
+        return int(2 * beta / np.pi)
+    return sum(int(roots_below(beta, boom_boundary(satellite, family)))
+               for family in ("symmetric", "antisymmetric"))
+
+
+def _check_stations(satellite, stations):
+    """`stations` as a tuple of `Station`, each on the satellite, with distinct names."""
+    if isinstance(stations, (str, bytes, Station)):
+        raise ValueError(f"stations must be a sequence of Station, got {stations!r}")
+    try:
+        stations = tuple(stations)
+    except TypeError:
+        raise ValueError(f"stations must be a sequence of Station, got {stations!r}") from None
+    if len(stations) > MAX_STATIONS:
+        raise ValueError(f"stations: at most {MAX_STATIONS} stations (statespace.limits.MAX_STATIONS), "
+                         f"got {len(stations)}")
+    seen = set()
+    half = satellite.body_radius + satellite.boom_length
+    length = satellite.unit_system.length
+    for station in stations:
+        if not isinstance(station, Station):
+            raise ValueError(f"stations must be Station objects, got {station!r}")
+        if station.name in seen:
+            raise ValueError(f"two stations are named {station.name!r}: station names must be distinct")
+        seen.add(station.name)
+        if station.quantity == "displacement":
+            low, high, what = -half, half, "u from the centre of mass"
+        else:
+            low, high, what = 0.0, satellite.boom_length, "z from the boom root"
+        if not low <= station.position <= high:
+            raise ValueError(f"station {station.name!r}: position = {station.position!r} {length} is "
+                             f"off the satellite: accepted range is [{low:g}, {high:g}] {length} ({what})")
+    return stations
 
 
 def _output_rows(modes, stations):
     """Output gains on the modal displacements, shape (outputs, modes)."""
     sat = modes.satellite
+    # the tips, named by their distance from each root: u = +-(R + L0) - R
+    # can land an ulp beyond L0
     tip = sat.body_radius + sat.boom_length
     theta, hub = modes.hub_rotation, modes.hub_translation
-    w_tips = modes.displacement([tip, -tip])
     rows = {
         "attitude": theta,
         "translation": hub,
-        "tip_deflection_1": w_tips[:, 0] - hub - theta * tip,
-        "tip_deflection_2": w_tips[:, 1] - hub + theta * tip,
+        "tip_deflection_1": modes.boom_displacement([sat.boom_length], boom=1)[:, 0] - hub - theta * tip,
+        "tip_deflection_2": modes.boom_displacement([sat.boom_length], boom=2)[:, 0] - hub + theta * tip,
         "root_moment_1": modes.bending_moment([0.0], boom=1)[:, 0],
         "root_moment_2": modes.bending_moment([0.0], boom=2)[:, 0],
     }
@@ -113,20 +169,25 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
     ----------
     satellite : Satellite
     modes : int, optional
-        Number of flexible modes kept (>= 0), in frequency order.
+        Number of flexible modes kept, 0 .. `statespace.limits.MAX_MODES`
+        (2000), in frequency order.
     zeta : float or array_like, shape (N,)
         Viscous damping ratio of every flexible mode, or one per mode, [0, 1).
     omega_max : float, optional
-        Instead of `modes`: keep every flexible mode with w <= omega_max (rad/s).
+        Instead of `modes`: keep every flexible mode with w <= omega_max
+        (rad/s), at most `MAX_MODES` of them (counted exactly before any
+        mode is computed).
     static_correction : bool
         Add the quasi-static contribution of the truncated modes (residual
         flexibility, the mode-acceleration method) as a feed-through D, so
         that the low-frequency response matches the converged model.  It is
         summed over modes N+1 .. `reference_modes`.
     stations : sequence of Station
-        Extra outputs.
+        Extra outputs, at most `statespace.limits.MAX_STATIONS`, with
+        distinct names, each on the satellite.
     reference_modes : int
-        Modes summed for the static correction.
+        Modes summed for the static correction, more than `modes` and at
+        most `statespace.limits.MAX_MODE_SET` (10,000).
     name : str
         System name (for `control.interconnect`).
 
@@ -144,10 +205,17 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
     >>> g.nstates, g.input_labels
     (16, ['torque', 'force', 'thruster'])
     """
-    stations = tuple(stations)
+    check_satellite(satellite)
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"name must be a non-empty string, got {name!r}")
+    stations = _check_stations(satellite, stations)
     flexible = _select_modes(satellite, modes, omega_max)
     count = 0 if flexible is None else len(flexible)
-    zeta = check_damping(zeta, count) if count else np.zeros(0)
+    zeta = check_damping(zeta, count)
+    if static_correction:
+        reference_modes = count_at_least("reference_modes", reference_modes, count + 1,
+                                         f"modes summed for the static correction, more than the "
+                                         f"{count} kept", maximum=MAX_MODE_SET)
     kept = rigid_body_modes(satellite) if flexible is None else rigid_body_modes(satellite) + flexible
     omega = kept.omega_rad_s
     damping = np.concatenate([[0.0, 0.0], zeta])
@@ -180,8 +248,6 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
 
 def _residual_flexibility(satellite, count, stations, output_names, reference_modes):
     """sum over modes count+1 .. reference_modes of c_j b_j^T / w_j^2 (rate row zero)."""
-    if reference_modes <= count:
-        raise ValueError(f"reference_modes must exceed the modes kept ({count}), got {reference_modes}")
     truncated = natural_modes(satellite, reference_modes)[count:]
     rows = _output_rows(truncated, stations)
     columns = _input_columns(truncated) / truncated.omega_rad_s[:, None]**2
@@ -190,6 +256,18 @@ def _residual_flexibility(satellite, count, stations, output_names, reference_mo
         if output != "rate":
             d[k] = rows[output] @ columns
     return d
+
+
+def check_modal_plant(system, name="system"):
+    """Raise ValueError unless `system` is a continuous-time plant in the modal form of `plant`."""
+    if not isinstance(system, control.StateSpace):
+        raise ValueError(f"{name} must be a control.StateSpace from statespace.plant, "
+                         f"got {type(system).__name__}")
+    if not control.isctime(system, strict=True):
+        raise ValueError(f"{name} must be continuous-time (dt = 0), got dt = {system.dt!r}: pass the "
+                         f"continuous plant of statespace.plant")
+    modal_parameters(system)
+    return system
 
 
 def modal_parameters(system):

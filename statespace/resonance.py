@@ -12,6 +12,7 @@ resonance would reach a given buckling moment.
 __all__ = ["ResonancePeak", "resonance_survey", "critical_damping_ratio"]
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +21,9 @@ from scipy.optimize import brentq
 from .forced_response import PeriodicResponse, check_damping
 from .forcing import triangular_wave
 from .loads import ForceDistribution
+from .limits import MAX_MODE_SET
 from .modes import natural_modes
+from .validation import count_at_least, positive_number
 
 
 @dataclass(frozen=True)
@@ -65,6 +68,15 @@ def thruster_load(satellite, peak_force):
     return ForceDistribution.at_boom_root(satellite, peak_force, boom=1)
 
 
+def _check_counts(resonances, model_modes):
+    """(resonances, model_modes) checked; the model keeps at least the modes it drives."""
+    resonances = count_at_least("resonances", resonances, 1, "modes driven at resonance",
+                                maximum=MAX_MODE_SET)
+    model_modes = count_at_least("model_modes", model_modes, 1, "flexible modes of the modal model",
+                                 maximum=MAX_MODE_SET)
+    return resonances, max(model_modes, resonances)
+
+
 def resonance_survey(satellite, resonances=10, model_modes=40, zeta=1e-3, peak_force=1e-6,
                      rise_fraction=1 / 3, harmonics=60, modes=None):
     """Drive each of the first `resonances` modes at its natural period.
@@ -91,10 +103,9 @@ def resonance_survey(satellite, resonances=10, model_modes=40, zeta=1e-3, peak_f
     -------
     list of ResonancePeak
     """
-    if isinstance(resonances, bool) or not isinstance(resonances, int) or resonances < 1:
-        raise ValueError(f"resonances must be an integer >= 1, got {resonances!r}")
-    model_modes = max(int(model_modes), resonances)
-    if not 0 < rise_fraction < 1:
+    resonances, model_modes = _check_counts(resonances, model_modes)
+    if isinstance(rise_fraction, bool) or not isinstance(rise_fraction, numbers.Real) \
+            or not 0 < rise_fraction < 1:
         raise ValueError(f"rise_fraction must be in (0, 1), got {rise_fraction!r}")
     if modes is None:
         modes = natural_modes(satellite, model_modes)
@@ -131,10 +142,10 @@ def critical_damping_ratio(satellite, buckling_moment, resonances=10, model_mode
     Returns 0.0 if even `bracket[0]` stays below the buckling moment and
     `bracket[1]` if the buckling moment is exceeded already there.
     """
-    if not (math.isfinite(buckling_moment) and buckling_moment > 0):
-        raise ValueError(f"buckling_moment must be a finite number > 0, got {buckling_moment!r}")
+    buckling_moment = positive_number("buckling_moment", buckling_moment)
+    resonances, model_modes = _check_counts(resonances, model_modes)
     if modes is None:
-        modes = natural_modes(satellite, max(model_modes, resonances))
+        modes = natural_modes(satellite, model_modes)
 
     def worst(log_zeta):
         peaks = resonance_survey(satellite, resonances, model_modes, math.exp(log_zeta), peak_force,

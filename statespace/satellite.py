@@ -113,6 +113,39 @@ class Satellite:
             object.__setattr__(self, attr, value)
         if not isinstance(self.name, str):
             raise ValueError(f"name must be a string, got {self.name!r}")
+        self._check_representable()
+
+    def _check_representable(self):
+        """Refuse parameters whose derived quantities overflow or vanish in floating point.
+
+        Each parameter may be finite and in range while, say, L0 = 1e300
+        makes the system inertia (R + L0)^3 overflow, or L0 = 1e-300 makes
+        sqrt(EI/rho)/L0^2 infinite: every later number would be inf or NaN.
+        """
+        system = self.unit_system
+        derived = (("boom mass rho L0", lambda: self.boom_mass, system.mass),
+                   ("total mass", lambda: self.total_mass, system.mass),
+                   ("total inertia", lambda: self.total_inertia, system.inertia),
+                   ("frequency scale sqrt(EI/rho)/L0^2", lambda: self.frequency_scale, "rad/s"),
+                   ("R/L0", lambda: self.ratios.radius_ratio, ""),
+                   ("WT/WB", lambda: self.ratios.tip_to_boom_mass, ""),
+                   ("Ws/WB", lambda: self.ratios.body_to_boom_mass, ""),
+                   ("Is/IB", lambda: self.ratios.body_to_boom_pair_inertia, ""),
+                   ("I_body/(rho L0^3)", lambda: self.body_inertia / (self.boom_mass_per_length
+                                                                       * self.boom_length**3), ""))
+        for label, compute, unit in derived:
+            try:
+                value = compute()
+            except (OverflowError, ZeroDivisionError):
+                value = math.inf
+            positive = label in ("boom mass rho L0", "total mass", "total inertia",
+                                 "frequency scale sqrt(EI/rho)/L0^2")
+            if not math.isfinite(value) or (positive and value <= 0):
+                given = ", ".join(f"{attr} = {getattr(self, attr)!r}" for attr, _, _ in _PARAMETERS)
+                unit = f" {unit}" if unit else ""
+                raise ValueError(f"parameters too extreme for floating point: the {label} is {value!r}"
+                                 f"{unit} (it must be finite{' and > 0' if positive else ''}); "
+                                 f"given {given} ({self.units} units)")
 
     # -- construction -----------------------------------------------------
     @classmethod
@@ -155,12 +188,21 @@ class Satellite:
         in lb (US) or N (SI).  An unknown key, a missing key or a wrong type
         raises `ValueError` naming the key.
         """
+        if not isinstance(path, (str, Path)):
+            raise ValueError(f"path must be a file name (str or Path), got {path!r}")
         path = Path(path)
         try:
             with path.open("rb") as handle:
                 document = tomllib.load(handle)
         except FileNotFoundError:
             raise ValueError(f"satellite file not found: {path}") from None
+        except IsADirectoryError:
+            raise ValueError(f"satellite file {path} is a directory, not a TOML file") from None
+        except OSError as error:
+            raise ValueError(f"satellite file {path} cannot be read: {error.strerror or error}") from None
+        except UnicodeDecodeError as error:
+            raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: {error.reason}); "
+                             f"TOML files are UTF-8") from None
         except tomllib.TOMLDecodeError as error:
             raise ValueError(f"{path}: not valid TOML: {error}") from None
         return cls.from_mapping(document, source=str(path))
@@ -170,6 +212,9 @@ class Satellite:
         """Build from a nested mapping of the TOML layout (see `from_toml`)."""
         def fail(message):
             raise ValueError(f"{source}: {message}")
+
+        if not isinstance(document, dict):
+            fail(f"must be a mapping of the TOML layout, got {type(document).__name__}")
 
         def take_table(mapping, key, where):
             if key not in mapping:
@@ -184,13 +229,16 @@ class Satellite:
                 if key not in allowed:
                     fail(f"unknown key '{where}{key}' (allowed: {', '.join(sorted(allowed))})")
 
-        def number(mapping, key, where):
+        def number(mapping, key, where, may_be_zero, unit):
             if key not in mapping:
                 fail(f"missing key '{where}{key}'")
             value = mapping[key]
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 fail(f"key '{where}{key}' must be a number, got {type(value).__name__} {value!r}")
-            return float(value)
+            try:
+                return _check_parameter(f"key '{where}{key}'", value, may_be_zero, unit)
+            except ValueError as error:
+                fail(str(error))
 
         def one_of(mapping, mass_key, weight_key, where):
             has_mass, has_weight = mass_key in mapping, weight_key in mapping
@@ -199,8 +247,8 @@ class Satellite:
             if not (has_mass or has_weight):
                 fail(f"missing key '{where}{mass_key}' (or '{where}{weight_key}')")
             if has_mass:
-                return number(mapping, mass_key, where)
-            return number(mapping, weight_key, where) / system.standard_gravity
+                return number(mapping, mass_key, where, True, system.mass)
+            return number(mapping, weight_key, where, True, system.force) / system.standard_gravity
 
         check_keys(document, {"name", "units", "body", "booms"}, "")
         units = document.get("units")
@@ -217,15 +265,20 @@ class Satellite:
         check_keys(body, {"mass", "weight", "inertia", "radius"}, "body.")
         check_keys(booms, {"length", "mass_per_length", "bending_stiffness",
                            "tip_mass", "tip_weight"}, "booms.")
-        return cls(
+        values = dict(
             body_mass=one_of(body, "mass", "weight", "body."),
-            body_inertia=number(body, "inertia", "body."),
-            body_radius=number(body, "radius", "body."),
-            boom_length=number(booms, "length", "booms."),
-            boom_mass_per_length=number(booms, "mass_per_length", "booms."),
-            boom_bending_stiffness=number(booms, "bending_stiffness", "booms."),
+            body_inertia=number(body, "inertia", "body.", True, system.inertia),
+            body_radius=number(body, "radius", "body.", True, system.length),
+            boom_length=number(booms, "length", "booms.", False, system.length),
+            boom_mass_per_length=number(booms, "mass_per_length", "booms.", False, system.mass_per_length),
+            boom_bending_stiffness=number(booms, "bending_stiffness", "booms.", False,
+                                          system.bending_stiffness),
             tip_mass=one_of(booms, "tip_mass", "tip_weight", "booms."),
             units=units, name=name)
+        try:
+            return cls(**values)
+        except ValueError as error:          # derived quantities out of floating-point range
+            fail(str(error))
 
     def in_units(self, units):
         """The same satellite in another unit system (``"US"`` or ``"SI"``)."""

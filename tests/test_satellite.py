@@ -3,6 +3,7 @@
 Expected values are hand computations from Frisch (1968) Table 1.
 """
 
+import re
 import math
 
 import pytest
@@ -149,7 +150,9 @@ def test_toml_with_masses_in_si(tmp_path):
     (lambda t: t.replace('units = "US"\n', ""), "units"),
     (lambda t: t + "\nextra = 1\n", "extra"),
     (lambda t: t.replace("weight = 641.4\n", ""), "body.mass"),
-    (lambda t: t.replace("length = 123.5", "length = -1.0"), "boom_length"),
+    (lambda t: t.replace("length = 123.5", "length = -1.0"), "booms.length"),
+    (lambda t: t.replace("tip_weight = 16.0", "tip_weight = -1.0"), "booms.tip_weight"),
+    (lambda t: t.replace("length = 123.5", "length = 1e300"), "total inertia"),
 ])
 def test_toml_errors_name_the_key(tmp_path, edit, key):
     path = tmp_path / "bad.toml"
@@ -165,3 +168,28 @@ def test_toml_missing_file_and_bad_syntax(tmp_path):
     path.write_text("units = \n")
     with pytest.raises(ValueError, match="TOML"):
         Satellite.from_toml(path)
+
+
+def test_toml_file_that_is_not_a_file_or_not_utf8_names_the_file(tmp_path):
+    with pytest.raises(ValueError, match="is a directory"):
+        Satellite.from_toml(tmp_path)
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(ISSUE_TOML.replace("ATS-D", "ATS-D \xe9t\xe9").encode("latin-1"))
+    with pytest.raises(ValueError, match="latin1.toml: not a UTF-8"):
+        Satellite.from_toml(path)
+    with pytest.raises(ValueError, match="path must be a file name"):
+        Satellite.from_toml(None)
+
+
+@pytest.mark.parametrize("attribute, value, derived", [
+    ("boom_length", 1e300, "total inertia"),          # (R + L0)^3 overflows
+    ("boom_length", 1e-300, "frequency scale"),       # sqrt(EI/rho)/L0^2 overflows
+    ("boom_mass_per_length", 1e-320, "frequency scale"),  # EI/rho overflows
+    ("body_radius", 1e300, "total inertia"),
+])
+def test_parameters_whose_derived_quantities_overflow_are_refused(attribute, value, derived):
+    parameters = dict(body_mass=100.0, body_inertia=50.0, body_radius=1.0, boom_length=10.0,
+                      boom_mass_per_length=0.1, boom_bending_stiffness=100.0, tip_mass=1.0)
+    parameters[attribute] = value
+    with pytest.raises(ValueError, match=f"too extreme.*{re.escape(derived)}"):
+        Satellite.from_si(**parameters)
