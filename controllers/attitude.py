@@ -156,7 +156,7 @@ class LinearController:
 
     def reset(self):
         self.state = np.zeros(self.a.shape[0])
-        self.time = 0.0
+        self.steps = 0
 
     def step(self, dt, inputs):
         """Advance one sample: returns {output: -K (measurement - reference)}."""
@@ -164,8 +164,9 @@ class LinearController:
             raise ValueError(f"dt = {dt} differs from the controller's sample time {self.system.dt}")
         e = inputs[self.input_name]
         if self.reference is not None:
-            e -= self.reference(self.time)
+            # t_k = k dt, not a running sum of dt (which drifts over long runs)
+            e -= self.reference(self.steps * self.system.dt)
         u = self.c @ self.state + self.d * e
         self.state = self.a @ self.state + self.b * e
-        self.time += dt
+        self.steps += 1
         return {self.output_name: -u}

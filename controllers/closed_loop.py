@@ -18,6 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from statespace.discretization import discretize
+from statespace.limits import MAX_SIMULATION_STEPS
+from statespace.plant import check_modal_plant
+from statespace.validation import count_at_least, positive_number
 
 
 @dataclass(frozen=True)
@@ -57,16 +60,20 @@ class ClosedLoop:
     """
 
     def __init__(self, plant, dt, blocks, record=None):
+        check_modal_plant(plant, "plant")
         if np.any(np.asarray(plant.D) != 0):
             raise ValueError("the closed-loop simulator needs a plant without feed-through (D = 0): "
                              "build it without static_correction")
         self.plant = plant
-        self.dt = float(dt)
+        self.dt = positive_number("dt", dt, unit="s")
         self.discrete = discretize(plant, self.dt)
         self.ad = np.ascontiguousarray(self.discrete.A)
         self.bd = np.ascontiguousarray(self.discrete.B)
         self.c = np.ascontiguousarray(self.discrete.C)
         self.blocks = list(blocks)
+        for block in self.blocks:
+            if not callable(getattr(block, "step", None)):
+                raise ValueError(f"blocks must have a step(dt, signals) method, got {block!r}")
         self.record = None if record is None else list(record)
         self.inputs = list(plant.input_labels)
         self.outputs = list(plant.output_labels)
@@ -77,18 +84,25 @@ class ClosedLoop:
         Parameters
         ----------
         steps : int
+            1 .. `statespace.limits.MAX_SIMULATION_STEPS`.
         x0 : array_like, optional
+            Initial plant state, shape (plant states,), finite.
         progress : bool, optional
             Show a progress bar (tqdm); default for runs over 200,000 steps.
 
         Returns
         -------
         SimulationResult
+
+        Raises
+        ------
+        ValueError
+            For bad arguments, and when a signal of the loop becomes NaN or
+            infinite (a block fed a non-finite value, or a loop diverging past
+            floating point): the result would be meaningless.
         """
-        steps = int(steps)
-        if steps < 1:
-            raise ValueError(f"steps must be >= 1, got {steps}")
-        x = np.zeros(self.ad.shape[0]) if x0 is None else np.array(x0, float)
+        steps = count_at_least("steps", steps, 1, "fixed steps of the run", maximum=MAX_SIMULATION_STEPS)
+        x = np.zeros(self.ad.shape[0]) if x0 is None else self._check_state(x0)
         for block in self.blocks:
             if hasattr(block, "reset"):
                 block.reset()
@@ -117,7 +131,29 @@ class ClosedLoop:
             data[k] = [signals[n] for n in names]
             x = ad @ x + bd @ u
         self.final_state = x
+        self._check_finite(data, names, x)
         record = np.empty(steps, dtype=[(n, float) for n in names])
         for j, n in enumerate(names):
             record[n] = data[:, j]
         return SimulationResult(np.arange(steps) * dt, record)
+
+    def _check_state(self, x0):
+        try:
+            x = np.array(x0, float)
+        except (TypeError, ValueError):
+            raise ValueError(f"x0 must be an array of {self.ad.shape[0]} finite numbers, got {x0!r}") from None
+        if x.shape != (self.ad.shape[0],) or not np.all(np.isfinite(x)):
+            raise ValueError(f"x0 must be an array of {self.ad.shape[0]} finite numbers (the plant state), "
+                             f"got shape {x.shape}" + ("" if np.all(np.isfinite(x)) else " with NaN or inf"))
+        return x
+
+    def _check_finite(self, data, names, x):
+        """Checked once at the end: the loop itself stays as fast as the bare update."""
+        finite = np.isfinite(data)
+        if finite.all() and np.all(np.isfinite(x)):
+            return
+        if finite.all():
+            raise ValueError("the plant state became NaN or infinite in the last step")
+        k, j = np.argwhere(~finite)[0]
+        raise ValueError(f"signal {names[j]!r} became {float(data[k, j])!r} at step {k} (t = {k * self.dt:g} s): "
+                         f"a block was fed a non-finite value or the loop diverged past floating point")

@@ -154,3 +154,35 @@ def test_ratios_beyond_the_solver_are_a_named_error():
                             boom_mass_per_length=1e-200, boom_bending_stiffness=100.0, tip_mass=1.0)
     with pytest.raises(ValueError, match="beyond what the exact solver resolves"):
         natural_modes(sat, 4)
+
+
+# -- the closed-loop simulator: bounded runs, and no NaN reported as a result -----------------------
+
+def _loop(reference=None):
+    from controllers.attitude import LinearController, discrete_controller, pd_controller
+    from controllers.closed_loop import ClosedLoop
+    controller = LinearController(discrete_controller(pd_controller(ATS_D.total_inertia, 0.002), 0.1),
+                                  reference=reference)
+    return ClosedLoop(plant(ATS_D, modes=4), 0.1, [controller])
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: _loop().run(10**9), "steps must be an integer in \\[1, 10000000\\]"),
+    (lambda: _loop().run(0), "steps must be an integer"),
+    (lambda: _loop().run(10, x0=[0.0] * 3), "x0 must be an array of 12 finite numbers"),
+    (lambda: _loop().run(10, x0=[math.nan] * 12), "with NaN or inf"),
+    (lambda: _loop(reference=lambda t: math.nan).run(10), "signal 'torque' became nan at step 0"),
+])
+def test_closed_loop_refuses_bad_runs_and_non_finite_signals(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_closed_loop_refuses_a_plant_it_cannot_step():
+    from controllers.closed_loop import ClosedLoop
+    with pytest.raises(ValueError, match="plant must be a control.StateSpace"):
+        ClosedLoop("plant", 0.1, [])
+    with pytest.raises(ValueError, match="dt must be a real number"):
+        ClosedLoop(plant(ATS_D, modes=2), "0.1", [])
+    with pytest.raises(ValueError, match="blocks must have a step"):
+        ClosedLoop(plant(ATS_D, modes=2), 0.1, [object()])
