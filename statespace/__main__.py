@@ -1,33 +1,105 @@
 """Command line: ``python -m statespace modes ...`` and ``python -m statespace plot ...``.
 
-A thin layer over `Satellite` and `natural_modes`; errors in the input are
-reported in one line with a non-zero exit status.
+A thin layer over `Satellite` and `natural_modes`.  Every option is checked
+while it is parsed, before any work; an error is reported in one line on
+stderr, exit status 2 for bad input (ValueError) and 1 when the system
+refuses (OSError, e.g. an unwritable folder), never with a traceback.
+``plot`` writes its figure atomically: a failed run leaves --out as it was.
 """
 
 import argparse
 import json
+import os
 import sys
+from pathlib import Path
 
+from .limits import MAX_MODES
 from .modes import natural_modes
 from .satellite import Satellite
 
 PRESETS = {"ats-d": Satellite.ats_d}
+#: modes one figure of ``plot`` holds: a row of 1.6 in each, so 50 rows make a figure 80 in tall
+#: that takes some 10 s to draw; more is past reading
+MAX_PLOT_MODES = 50
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse that reports a bad option in one line on stderr, exit status 2."""
+
+    def error(self, message):
+        print(f"error: {message}", file=sys.stderr)
+        sys.exit(2)
+
+
+def _one_line(error):
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    return "; ".join(lines) or type(error).__name__
+
+
+def _count(high):
+    """Option type: an integer in [1, high]."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer in [1, {high}], got {text!r}") from None
+        if not 1 <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be an integer in [1, {high}], got {value}")
+        return value
+    return parse
+
+
+def _satellite_file(text):
+    """Option type: the `Satellite` of a TOML file; the library's ValueError names the file or key."""
+    try:
+        return Satellite.from_toml(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(_one_line(error)) from None
+
+
+def _figure_file(text):
+    """Option type: a figure path in an existing folder, with a format matplotlib writes."""
+    from matplotlib.backend_bases import FigureCanvasBase
+    formats = FigureCanvasBase.get_supported_filetypes()
+    path = Path(text)
+    if not text or path.is_dir():
+        raise argparse.ArgumentTypeError(f"must be a figure file, got the folder {text!r}")
+    if path.suffix[1:].lower() not in formats:
+        raise argparse.ArgumentTypeError(f"must end in a figure format ({', '.join(sorted(formats))}), got {text}")
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{path.parent} is not an existing folder")
+    return path
 
 
 def _satellite(args):
     if args.satellite is not None:
-        return Satellite.from_toml(args.satellite)
+        return args.satellite
     return PRESETS[args.preset]()
 
 
-def _add_satellite_options(parser):
+def _add_satellite_options(parser, most):
     source = parser.add_mutually_exclusive_group()
     source.add_argument("--preset", choices=sorted(PRESETS), default="ats-d",
                         help="a built-in satellite (default: ats-d, Frisch 1968 Table 1)")
-    source.add_argument("--satellite", metavar="FILE.toml",
+    source.add_argument("--satellite", metavar="FILE.toml", type=_satellite_file,
                         help="read the satellite from a TOML file")
-    parser.add_argument("--count", type=int, default=10,
-                        help="number of flexible modes (default: 10)")
+    parser.add_argument("--count", type=_count(most), default=10,
+                        help=f"number of flexible modes, 1 to {most} (default: 10)")
+
+
+def _save_atomically(modes, path):
+    """Plot into a temporary file beside `path`, then rename it: `path` is whole or untouched."""
+    from .plotting import plot_mode_shapes
+    temporary = path.parent / f".{path.stem}.{os.getpid()}.partial{path.suffix}"
+    try:
+        try:
+            plot_mode_shapes(modes, temporary)
+            os.replace(temporary, path)
+        except OSError as error:
+            raise OSError(f"--out {path}: cannot write the figure: {error.strerror or error}") from None
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
 
 
 def modes_table(satellite, modes):
@@ -74,18 +146,20 @@ def modes_json(satellite, modes):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="python -m statespace",
         description="Exact natural modes of a symmetric double-beam satellite (Frisch 1968).")
     commands = parser.add_subparsers(dest="command", required=True)
     modes_parser = commands.add_parser("modes", help="print the natural modes")
-    _add_satellite_options(modes_parser)
+    _add_satellite_options(modes_parser, MAX_MODES)
     modes_parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     plot_parser = commands.add_parser("plot", help="plot mode shapes and curvatures to a file")
-    _add_satellite_options(plot_parser)
-    plot_parser.add_argument("--out", default="mode_shapes.png", help="output file (default: mode_shapes.png)")
-    args = parser.parse_args(argv)
+    _add_satellite_options(plot_parser, MAX_PLOT_MODES)
+    plot_parser.add_argument("--out", type=_figure_file, default="mode_shapes.png",
+                             help="output file, format from its suffix (default: mode_shapes.png); "
+                                  "replaced only when the plot succeeds")
     try:
+        args = parser.parse_args(argv)
         satellite = _satellite(args)
         modes = natural_modes(satellite, args.count)
         if args.command == "modes":
@@ -94,12 +168,14 @@ def main(argv=None):
             else:
                 print(modes_table(satellite, modes))
         else:
-            from .plotting import plot_mode_shapes
-            plot_mode_shapes(modes, args.out)
+            _save_atomically(modes, args.out)
             print(f"wrote {args.out}")
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
+    except ValueError as error:
+        print(f"error: {_one_line(error)}", file=sys.stderr)
         return 2
+    except OSError as error:
+        print(f"error: {_one_line(error)}", file=sys.stderr)
+        return 1
     return 0
 
 

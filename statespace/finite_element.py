@@ -388,7 +388,7 @@ def _lowest_eigenpairs(system, k):
         values, vectors = scipy.linalg.eigh(system.stiffness.toarray(), system.mass.toarray(),
                                             subset_by_index=[0, k - 1])
     else:
-        scale = sat.boom_bending_stiffness / (sat.boom_mass_per_length * sat.boom_length**4)
+        scale = sat.frequency_scale**2            # EI / (rho L0^4), 1/s^2
         values, vectors = scipy.sparse.linalg.eigsh(
             system.stiffness, k=k, M=system.mass, sigma=-0.01 * scale, which="LM")
     order = np.argsort(values)

@@ -48,11 +48,11 @@ def evaluate(system, omega):
     chunk = max(1, _CHUNK_VALUES // max(w_n.size, outputs * inputs, 1))
     for start in range(0, w.size, chunk):
         part = w[start:start + chunk]
-        # 1 / (w_j^2 - w^2 + 2 i zeta_j w_j w), split into real and imaginary parts
-        re = (w_n**2)[:, None] - part[None, :]**2
-        im = 2 * (zeta * w_n)[:, None] * part[None, :]
-        norm = re**2 + im**2
-        f_re, f_im = re / norm, -im / norm
+        # 1 / (w_j^2 - w^2 + 2 i zeta_j w_j w): numpy's complex division scales
+        # the denominator, so 1 / (i 1e-300) near an undamped-like resonance
+        # stays finite where re / (re^2 + im^2) would underflow to 0 / 0
+        f = 1.0 / ((w_n**2)[:, None] - part[None, :]**2 + 2j * (zeta * w_n)[:, None] * part[None, :])
+        f_re, f_im = f.real, f.imag
         # position part r_pos (f_re + i f_im); velocity part r_vel i w (f_re + i f_im)
         response[:, start:start + chunk].real = r_pos.T @ f_re - r_vel.T @ (f_im * part)
         response[:, start:start + chunk].imag = r_pos.T @ f_im + r_vel.T @ (f_re * part)

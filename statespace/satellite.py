@@ -42,6 +42,10 @@ class SatelliteRatios:
     radius_ratio: float
 
 
+#: rad/s: sqrt(EI/rho)/L0^2 of every satellite lies here, so that w^2 = (lambda L0)^4 scale^2 of
+#: each of up to 10,000 modes ((lambda L0)^4 < 1e18) neither underflows to a rigid mode nor overflows
+FREQUENCY_SCALE_RANGE = (1e-60, 1e60)
+
 # (name, unit attribute of UnitSystem, may be zero)
 _PARAMETERS = (
     ("body_mass", "mass", True),
@@ -86,7 +90,10 @@ class Satellite:
 
     Zero body mass, inertia, radius or tip mass are legal: they are the
     limiting cases of Frisch's Figure 8.  Anything else out of range raises
-    `ValueError` naming the parameter, its value and the accepted range.
+    `ValueError` naming the parameter, its value and the accepted range; so
+    do parameters whose derived quantities leave floating point (the total
+    inertia, the mass ratios) and a frequency scale sqrt(EI/rho)/L0^2
+    outside [1e-60, 1e60] rad/s.
 
     Examples
     --------
@@ -146,6 +153,15 @@ class Satellite:
                 raise ValueError(f"parameters too extreme for floating point: the {label} is {value!r}"
                                  f"{unit} (it must be finite{' and > 0' if positive else ''}); "
                                  f"given {given} ({self.units} units)")
+        scale = self.frequency_scale
+        if not FREQUENCY_SCALE_RANGE[0] <= scale <= FREQUENCY_SCALE_RANGE[1]:
+            low, high = FREQUENCY_SCALE_RANGE
+            raise ValueError(f"parameters too extreme for floating point: the frequency scale "
+                             f"sqrt(EI/rho)/L0^2 is {scale!r} rad/s; accepted range is [{low:g}, {high:g}] "
+                             f"rad/s, where w^2 of every mode stays in floating-point range (given "
+                             f"boom_length = {self.boom_length!r}, boom_mass_per_length = "
+                             f"{self.boom_mass_per_length!r}, boom_bending_stiffness = "
+                             f"{self.boom_bending_stiffness!r}, {self.units} units)")
 
     # -- construction -----------------------------------------------------
     @classmethod

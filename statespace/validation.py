@@ -18,7 +18,12 @@ def positive_number(name, value, allow_zero=False, unit=""):
     accepted = "[0, inf)" if allow_zero else "(0, inf)"
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a real number in {accepted}{unit}, got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:                   # an int beyond floating point, e.g. 10**400 from TOML
+        digits = len(str(abs(int(value))))
+        raise ValueError(f"{name} = an integer of {digits} digits{unit} is out of range: accepted range is "
+                         f"{accepted}{unit}, finite") from None
     if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
         raise ValueError(f"{name} = {value!r}{unit} is out of range: accepted range is {accepted}{unit}, finite")
     return value

@@ -149,9 +149,9 @@ def test_bad_arguments_raise_a_named_value_error(call, match):
 
 
 def test_ratios_beyond_the_solver_are_a_named_error():
-    """A boom of 1e-200 kg/m with ordinary tips: mass ratios of 1e200, roots below 1e-6."""
+    """A boom of 1e-200 kg/m (EI 1e-200 N m^2) with ordinary tips: mass ratios of 1e200, roots below 1e-6."""
     sat = Satellite.from_si(body_mass=100.0, body_inertia=50.0, body_radius=1.0, boom_length=10.0,
-                            boom_mass_per_length=1e-200, boom_bending_stiffness=100.0, tip_mass=1.0)
+                            boom_mass_per_length=1e-200, boom_bending_stiffness=1e-200, tip_mass=1.0)
     with pytest.raises(ValueError, match="beyond what the exact solver resolves"):
         natural_modes(sat, 4)
 
@@ -186,3 +186,16 @@ def test_closed_loop_refuses_a_plant_it_cannot_step():
         ClosedLoop(plant(ATS_D, modes=2), "0.1", [])
     with pytest.raises(ValueError, match="blocks must have a step"):
         ClosedLoop(plant(ATS_D, modes=2), 0.1, [object()])
+
+
+def test_frequency_response_stays_finite_for_a_vanishing_damping():
+    """zeta = 1e-300: |G(j w_n)| = |c b| / (2 zeta w_n^2) is about 1e300, finite (no 0/0 at the peak)."""
+    g = plant(ATS_D, modes=2, zeta=1e-300)
+    response = frequency_response(g["attitude", "torque"])
+    assert np.all(np.isfinite(response.fresp))
+    w_n = np.sqrt(-np.asarray(g.A)[5::2, 4::2].diagonal())
+    peak = np.abs(frequency_response(g["attitude", "torque"], omega=w_n).fresp[0, 0])
+    c, b = np.asarray(g.C)[0, 4::2], np.asarray(g.B)[5::2, 0]
+    driven = np.abs(c * b) > 0                        # the antisymmetric mode; the symmetric one is not driven
+    assert driven.sum() == 1
+    np.testing.assert_allclose(peak[driven], np.abs(c * b)[driven] / (2e-300 * w_n[driven]**2), rtol=1e-6)

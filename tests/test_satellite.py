@@ -186,6 +186,7 @@ def test_toml_file_that_is_not_a_file_or_not_utf8_names_the_file(tmp_path):
     ("boom_length", 1e-300, "frequency scale"),       # sqrt(EI/rho)/L0^2 overflows
     ("boom_mass_per_length", 1e-320, "frequency scale"),  # EI/rho overflows
     ("body_radius", 1e300, "total inertia"),
+    ("boom_length", 1e100, "frequency scale sqrt(EI/rho)/L0^2 is 3.162"),
 ])
 def test_parameters_whose_derived_quantities_overflow_are_refused(attribute, value, derived):
     parameters = dict(body_mass=100.0, body_inertia=50.0, body_radius=1.0, boom_length=10.0,
@@ -193,3 +194,10 @@ def test_parameters_whose_derived_quantities_overflow_are_refused(attribute, val
     parameters[attribute] = value
     with pytest.raises(ValueError, match=f"too extreme.*{re.escape(derived)}"):
         Satellite.from_si(**parameters)
+
+
+def test_an_integer_beyond_floating_point_names_the_key(tmp_path):
+    path = tmp_path / "huge.toml"
+    path.write_text(ISSUE_TOML.replace("length = 123.5", "length = 1" + "0" * 400))
+    with pytest.raises(ValueError, match="key 'booms.length' = an integer of 401 digits ft is out of range"):
+        Satellite.from_toml(path)
