@@ -8,7 +8,8 @@ peak bending moment on the booms with the critical buckling moment.
     python scenarios/ats_d_thruster.py [--out DIR] [--zeta Z] [--modes N]
         [--buckling-moment M] [--satellite FILE.toml] [--show]
 
-Writes figures and results.json to --out (default: out/ats_d_thruster).
+Writes figures and results.json to --out (default: out/ats_d_thruster),
+replacing those of the previous run only when the run succeeds.
 All moments are reported in ft lb and forces in lb, whatever the
 satellite's own units.
 """
@@ -17,56 +18,61 @@ import argparse
 import math
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, save_figure, write_results
+from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, count, open_figures, output_folder, real,
+                    real_list, satellite_file, save_figure, scenario_main, write_results)
 from statespace import Satellite, natural_modes
 from statespace.finite_element import finite_element_modes
-from statespace.forced_response import PeriodicResponse, check_damping
+from statespace.forced_response import PeriodicResponse
 from statespace.forcing import triangular_wave
+from statespace.limits import MAX_MODES
 from statespace.paper import TABLE_2
 from statespace.resonance import critical_damping_ratio, resonance_survey, thruster_load
 
 THRUSTER_PEAK_LB = 1e-6          # one micropound, Frisch section 6
 RISE_FRACTION = 1 / 3            # t1 = t2 / 3
-
+FE_ELEMENTS_PER_BOOM = 120       # the finite-element cross-check's mesh
+MAX_RESONANCES = 4 * FE_ELEMENTS_PER_BOOM   # modes that mesh can give (finite_element_modes' own limit)
+MAX_SWEEP = 20                   # damping ratios swept: each one is another resonance survey
+OWNED = ("mode_*_shape_curvature.png", "figure_29_resonant_root_moments.png", "resonant_build_up_worst_mode.png",
+         "results.json")
 
 
 def parse_arguments(argv):
-    parser = OneLineParser(description=__doc__.split("\n\n")[0],
+    """The options, each checked against its accepted range before any work."""
+    parser = OneLineParser(description=__doc__.split("\n\n")[0], epilog=RUN_EPILOG,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", default="out/ats_d_thruster", help="output folder (default: %(default)s)")
-    parser.add_argument("--zeta", type=float, default=1e-3,
-                        help="viscous modal damping ratio of every mode, in [0, 1) (default: %(default)s)")
-    parser.add_argument("--sweep-zeta", default="1e-3,1e-4,1e-5",
-                        help="comma-separated damping ratios to sweep (default: %(default)s)")
-    parser.add_argument("--modes", type=int, default=10,
-                        help="number of resonances examined, the first N modes (default: %(default)s)")
-    parser.add_argument("--model-modes", type=int, default=40,
-                        help="flexible modes summed for the total moment (default: %(default)s)")
-    parser.add_argument("--buckling-moment", type=float, default=1.0,
+    parser.add_argument("--out", type=output_folder, default="out/ats_d_thruster", help=OUTPUT_HELP)
+    parser.add_argument("--zeta", type=real(0, 1, low_open=True, high_open=True), default=1e-3,
+                        help="viscous modal damping ratio of every mode, in (0, 1): an undamped mode driven "
+                             "at resonance has no steady state (default: %(default)s)")
+    parser.add_argument("--sweep-zeta", type=real_list(0, 1, low_open=True, high_open=True, most=MAX_SWEEP),
+                        default="1e-3,1e-4,1e-5",
+                        help=f"1 to {MAX_SWEEP} comma-separated damping ratios to sweep, each in (0, 1) "
+                             "(default: %(default)s)")
+    parser.add_argument("--modes", type=count(1, MAX_RESONANCES), default=10,
+                        help=f"number of resonances examined, the first N modes, 1 to {MAX_RESONANCES} "
+                             "(the finite-element cross-check's limit) (default: %(default)s)")
+    parser.add_argument("--model-modes", type=count(1, MAX_MODES), default=40,
+                        help=f"flexible modes summed for the total moment, --modes to {MAX_MODES} "
+                             "(default: %(default)s)")
+    parser.add_argument("--buckling-moment", type=real(0, math.inf, low_open=True, unit="ft lb"), default=1.0,
                         help="critical buckling moment of a boom, ft lb (default: %(default)s)")
-    parser.add_argument("--satellite", metavar="FILE.toml",
+    parser.add_argument("--satellite", metavar="FILE.toml", type=satellite_file,
                         help="any satellite described in TOML (default: ATS-D, Frisch Table 1)")
     parser.add_argument("--show", action="store_true", help="open the figures when done")
     args = parser.parse_args(argv)
-    check_damping(args.zeta, 1)
-    args.sweep = [float(x) for x in args.sweep_zeta.split(",") if x.strip()]
-    check_damping(args.sweep, len(args.sweep))
-    if args.modes < 1:
-        raise ValueError(f"--modes must be >= 1, got {args.modes}")
     if args.model_modes < args.modes:
-        raise ValueError(f"--model-modes must be >= --modes ({args.modes}), got {args.model_modes}")
-    if not (math.isfinite(args.buckling_moment) and args.buckling_moment > 0):
-        raise ValueError(f"--buckling-moment must be > 0 ft lb, got {args.buckling_moment}")
+        parser.error(f"argument --model-modes: must be >= --modes ({args.modes}), got {args.model_modes}")
+    args.sweep = args.sweep_zeta
     return args
 
 
 def modes_report(satellite, modes, is_ats_d):
     """Rows of the Table 2 comparison, with the finite-element cross-check."""
-    fe = finite_element_modes(satellite, len(modes), elements_per_boom=120)
+    fe = finite_element_modes(satellite, len(modes), elements_per_boom=FE_ELEMENTS_PER_BOOM)
     rows = []
     for i, mode in enumerate(modes):
         paper = TABLE_2[i] if is_ats_d and i < len(TABLE_2) else None
@@ -170,14 +176,12 @@ def plot_figures(out, satellite, modes, peaks, sweep_peaks, buckling, zeta, wors
     return written
 
 
-def run(args):
-    started = time.perf_counter()
-    given = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
+def run(args, out):
+    """The survey, its figures and results.json (written into `out`); returns the results."""
+    given = args.satellite if args.satellite is not None else Satellite.ats_d()
     # the thruster and buckling moment are given in lb and ft lb: work in US units
     satellite = given.in_units("US")
     is_ats_d = args.satellite is None
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
 
     model = natural_modes(satellite, args.model_modes)
     modes = model[:args.modes]
@@ -253,20 +257,19 @@ def run(args):
         "figures": [p.name for p in figures],
     }
     write_results(out / "results.json", results)
-    print(f"\nWrote {len(figures)} figures and results.json to {out}/ "
-          f"in {time.perf_counter() - started:.1f} s")
-    if args.show:
-        open_figures(figures)
     return results
 
 
+@scenario_main
 def main(argv=None):
-    try:
-        args = parse_arguments(argv)
-        run(args)
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
+    args = parse_arguments(argv)
+    started = time.perf_counter()
+    with OutputFolder(args.out, OWNED) as out:
+        results = run(args, out)
+    print(f"\nWrote {len(results['figures'])} figures and results.json to {args.out}/ "
+          f"in {time.perf_counter() - started:.1f} s")
+    if args.show:
+        open_figures([args.out / name for name in results["figures"]])
     return 0
 
 

@@ -7,27 +7,27 @@ with 2, 6 and 20 flexible modes (exact modal evaluation on a grid that holds
 every mode and anti-resonance), and the loop of a PD attitude controller
 designed for the rigid inertia, with all its crossovers and margins.
 Writes the figures and results.json (poles, zeros, crossovers, margins) to
---out (default: out/bode_analysis).
+--out (default: out/bode_analysis), replacing those of the previous run
+only when the run succeeds.
 """
 
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, save_figure, write_results
+from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, open_figures, output_folder, real,
+                    satellite_file, save_figure, scenario_main, write_results)
 from controllers.attitude import pd_controller
 from statespace import Satellite, natural_modes
 from statespace.bode import plot_bode
-from statespace.forced_response import check_damping
 from statespace.frequency_equation import BoomBoundary, family_roots
 from statespace.frequency_response import anti_resonances
 from statespace.loop_analysis import analyze_loop
 from statespace.plant import plant
 
 ORDERS = (2, 6, 20)
-
+OWNED = ("bode_torque_attitude.png", "bode_thruster_root_moment.png", "loop_pd_attitude.png", "results.json")
 
 
 def clamped_root_frequencies(satellite, count):
@@ -61,30 +61,35 @@ def plot_loop(path, analysis, title):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    parser = OneLineParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default="out/bode_analysis", help="output folder (default: %(default)s)")
-    parser.add_argument("--zeta", type=float, default=1e-3, help="modal damping ratio (default: %(default)s)")
-    parser.add_argument("--bandwidth", type=float, default=0.003,
-                        help="rigid-body closed-loop bandwidth of the PD controller, rad/s (default: %(default)s)")
-    parser.add_argument("--satellite", metavar="FILE.toml", help="satellite (default: ATS-D)")
+def parse_arguments(argv):
+    """The options, each checked against its accepted range before any work."""
+    parser = OneLineParser(description=__doc__.split("\n\n")[0], epilog=RUN_EPILOG)
+    parser.add_argument("--out", type=output_folder, default="out/bode_analysis", help=OUTPUT_HELP)
+    parser.add_argument("--zeta", type=real(0, 1, low_open=True, high_open=True), default=1e-3,
+                        help="modal damping ratio, in (0, 1): undamped resonances have no finite peak to "
+                             "plot (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=real(0, math.inf, low_open=True, unit="rad/s"), default=0.003,
+                        help="rigid-body closed-loop bandwidth of the PD controller, rad/s, inside the "
+                             f"analysed band, 0.1 x the first mode to 1.5 x mode {ORDERS[-1]} (for ATS-D "
+                             "0.000916 to 14.9 rad/s) (default: %(default)s)")
+    parser.add_argument("--satellite", metavar="FILE.toml", type=satellite_file, help="satellite (default: ATS-D)")
     parser.add_argument("--show", action="store_true", help="open the figures when done")
     args = parser.parse_args(argv)
-    try:
-        check_damping(args.zeta, 1)
-        if not (math.isfinite(args.bandwidth) and args.bandwidth > 0):
-            raise ValueError(f"--bandwidth must be > 0 rad/s, got {args.bandwidth}")
-        sat = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    args.sat = args.satellite if args.satellite is not None else Satellite.ats_d()
+    args.modes = natural_modes(args.sat, ORDERS[-1])
+    args.band = (0.1 * args.modes.omega_rad_s[0], 1.5 * args.modes.omega_rad_s[-1])
+    low, high = (float(f"{edge:.3g}") for edge in args.band)      # the edges as the message shows them
+    if not low <= args.bandwidth <= high:
+        parser.error(f"argument --bandwidth: must be in [{low:g}, {high:g}] rad/s, the band analysed for "
+                     f"{args.sat.name} (0.1 x its first mode to 1.5 x mode {ORDERS[-1]}), got {args.bandwidth:g}")
+    return args
+
+
+def analyze(args, sat, modes, band, out):
+    """Plants, Bode plots, loop analysis; figures and results.json into `out`; returns the figures."""
     u = sat.unit_system
     plants = {f"{n} modes": plant(sat, modes=n, zeta=args.zeta, name=f"plant_{n}") for n in ORDERS}
     full = plants[f"{ORDERS[-1]} modes"]
-    modes = natural_modes(sat, ORDERS[-1])
-    band = (0.1 * modes.omega_rad_s[0], 1.5 * modes.omega_rad_s[-1])
     figures = []
     path = out / "bode_torque_attitude.png"
     plot_bode(plants, "attitude", "torque", path, band=band, rigid_inertia=sat.total_inertia,
@@ -136,9 +141,18 @@ def main(argv=None):
         "figures": [p.name for p in figures],
     }
     write_results(out / "results.json", results)
-    print(f"wrote {len(figures)} figures and results.json to {out}/")
+    return figures
+
+
+@scenario_main
+def main(argv=None):
+    args = parse_arguments(argv)
+    sat, modes, band = args.sat, args.modes, args.band
+    with OutputFolder(args.out, OWNED) as out:
+        figures = analyze(args, sat, modes, band, out)
+    print(f"wrote {len(figures)} figures and results.json to {args.out}/")
     if args.show:
-        open_figures(figures)
+        open_figures([args.out / p.name for p in figures])
     return 0
 
 

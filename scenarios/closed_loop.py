@@ -15,23 +15,27 @@ moments, settling time, fuel as total impulse, firing count) to --out
 
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, save_figure, write_results
+from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, count, duration_hours, open_figures,
+                    output_folder, real, satellite_file, save_figure, scenario_main, simulation_steps,
+                    write_results)
 from controllers.attitude import LinearController, discrete_controller, pd_controller
 from controllers.closed_loop import ClosedLoop
 from controllers.sensors import Sensor
 from controllers.thrusters import OnOffThruster, PWPFModulator, TorqueCommand, TriangularIntensity
 from statespace import Satellite, natural_modes
-from statespace.forced_response import check_damping
+from statespace.limits import MAX_MODES, MAX_SIMULATION_STEPS
 from statespace.plant import plant
 
 DT = 0.1                       # s, controller and plant step
 DISTURBANCE_PEAK = 1e-6        # force unit (lb for ATS-D): Frisch's microthruster
 PWPF = dict(gain=4.5, time_constant_s=1.0, on_threshold=0.45, hysteresis=0.36)
-
+NYQUIST = math.pi / DT         # rad/s: a discrete controller's bandwidth lies below it
+MAX_TORQUE = 1e3               # satellite units: 1e7 times ATS-D's thrusters; refuses what would overflow
+MAX_SENSOR_NOISE = 1.0         # rad: noise beyond a radian measures nothing
+OWNED = ("closed_loop_hold.png", "closed_loop_slew.png", "results.json")
 
 
 def settling_time(t, error, band):
@@ -62,7 +66,7 @@ def fly(g, sat, args, slew):
     ]
     loop = ClosedLoop(g, DT, blocks, record=["attitude", "rate", "torque", "firing", "thruster",
                                              "root_moment_1", "root_moment_2", "tip_deflection_1"])
-    steps = int(args.hours * 3600 / DT)
+    steps = simulation_steps(args.hours, DT)
     result = loop.run(steps)
     # settled: within twice the modulator's dead band seen as attitude error
     # (Km E = U_on with E = Kp error / max torque), or 10% of the slew
@@ -106,36 +110,47 @@ def plot(path, result, title, units):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    parser = OneLineParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default="out/closed_loop", help="output folder (default: %(default)s)")
-    parser.add_argument("--modes", type=int, default=10, help="flexible modes in the plant (default: %(default)s)")
-    parser.add_argument("--zeta", type=float, default=1e-3, help="modal damping ratio (default: %(default)s)")
-    parser.add_argument("--bandwidth", type=float, default=0.002,
-                        help="rigid-body closed-loop bandwidth, rad/s (default: %(default)s)")
-    parser.add_argument("--max-torque", type=float, default=1e-4,
-                        help="torque of the control thruster pair, satellite units (default: %(default)s)")
-    parser.add_argument("--slew", type=float, default=5e-3, help="slew angle, rad (default: %(default)s)")
-    parser.add_argument("--sensor-noise", type=float, default=1e-6,
-                        help="attitude sensor noise, rad (default: %(default)s)")
-    parser.add_argument("--hours", type=float, default=3.0, help="simulated time per run (default: %(default)s)")
-    parser.add_argument("--satellite", metavar="FILE.toml", help="satellite (default: ATS-D)")
+def parse_arguments(argv):
+    """The options, each checked against its accepted range before any work."""
+    parser = OneLineParser(description=__doc__.split("\n\n")[0], epilog=RUN_EPILOG)
+    parser.add_argument("--out", type=output_folder, default="out/closed_loop", help=OUTPUT_HELP)
+    parser.add_argument("--modes", type=count(0, MAX_MODES), default=10,
+                        help=f"flexible modes in the plant, 0 to {MAX_MODES} (default: %(default)s)")
+    parser.add_argument("--zeta", type=real(0, 1, high_open=True), default=1e-3,
+                        help="modal damping ratio, in [0, 1) (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=real(0, NYQUIST, low_open=True, high_open=True, unit="rad/s"),
+                        default=0.002, help=f"rigid-body closed-loop bandwidth, rad/s, below the {NYQUIST:.4g} rad/s "
+                                            f"Nyquist frequency of the {DT:g} s controller (default: %(default)s)")
+    parser.add_argument("--max-torque", type=real(0, MAX_TORQUE, low_open=True), default=1e-4,
+                        help=f"torque of the control thruster pair, satellite units, in (0, {MAX_TORQUE:g}] "
+                             "(default: %(default)s)")
+    parser.add_argument("--slew", type=real(-math.pi, math.pi, unit="rad"), default=5e-3,
+                        help="slew angle, rad, in [-pi, pi] (default: %(default)s)")
+    parser.add_argument("--sensor-noise", type=real(0, MAX_SENSOR_NOISE, unit="rad"), default=1e-6,
+                        help=f"attitude sensor noise (standard deviation), rad, in [0, {MAX_SENSOR_NOISE:g}] "
+                             "(default: %(default)s)")
+    parser.add_argument("--hours", type=duration_hours(DT), default=3.0,
+                        help=f"simulated time per run, at most {MAX_SIMULATION_STEPS} steps of {DT:g} s "
+                             "(default: %(default)s)")
+    parser.add_argument("--satellite", metavar="FILE.toml", type=satellite_file, help="satellite (default: ATS-D)")
     parser.add_argument("--show", action="store_true", help="open the figures when done")
-    args = parser.parse_args(argv)
-    try:
-        check_damping(args.zeta, 1)
-        for name in ("bandwidth", "max_torque", "hours"):
-            value = getattr(args, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"--{name.replace('_', '-')} must be > 0, got {value}")
-        if args.modes < 0:
-            raise ValueError(f"--modes must be >= 0, got {args.modes}")
-        sat = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    return parser.parse_args(argv)
+
+
+@scenario_main
+def main(argv=None):
+    args = parse_arguments(argv)
+    sat = args.satellite if args.satellite is not None else Satellite.ats_d()
+    with OutputFolder(args.out, OWNED) as out:
+        figures = fly_both(args, sat, out)
+    print(f"wrote {len(figures)} figures and results.json to {args.out}/")
+    if args.show:
+        open_figures([args.out / p.name for p in figures])
+    return 0
+
+
+def fly_both(args, sat, out):
+    """The hold and the slew: figures and results.json into `out`; returns the figures."""
     g = plant(sat, modes=args.modes, zeta=args.zeta)
     runs = {}
     figures = []
@@ -156,10 +171,7 @@ def main(argv=None):
                "pwpf": PWPF, "max_torque": args.max_torque, "runs": runs,
                "figures": [p.name for p in figures]}
     write_results(out / "results.json", results)
-    print(f"wrote {len(figures)} figures and results.json to {out}/")
-    if args.show:
-        open_figures(figures)
-    return 0
+    return figures
 
 
 if __name__ == "__main__":

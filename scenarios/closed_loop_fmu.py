@@ -31,9 +31,12 @@ triangular microthruster at the first antisymmetric period.  The loop runs
 Writes closed_loop_fmu.png (attitude and root moment of both runs of the
 linear loop and their difference), closed_loop_fmu_actuated.png (the same
 for the actuated loop, with the firings) and results.json (maximum differences, run times) to --out
-(default out/closed_loop_fmu).  SI units throughout.
+(default out/closed_loop_fmu), replacing those of the previous run (and
+OUT/fmus, when it builds them) only when the run succeeds.  SI units
+throughout.
 """
 
+import argparse
 import math
 import sys
 import time
@@ -41,9 +44,15 @@ from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, save_figure, write_results
+from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, count, duration_hours, output_folder,
+                    real, save_figure, scenario_main, simulation_steps, write_results)
 from fmu.master import (ACTUATED_SIGNALS, FMUS, SIGNALS, LoopSpec, closed_loop_reference, cosimulate,
                         python_control_loop, relative_difference)
+from statespace.limits import MAX_MODES, MAX_SIMULATION_STEPS
+
+DT = LoopSpec.dt                 # s, the loops' macro step
+NYQUIST = math.pi / DT           # rad/s: the discrete controller's bandwidth lies below it
+OWNED = ("closed_loop_fmu.png", "closed_loop_fmu_actuated.png", "closed_loop.ssp", "results.json")
 
 
 def plot(path, fmu_run, reference, spec):
@@ -92,46 +101,83 @@ def plot_actuated(path, fmu_run, reference, spec):
     save_figure(fig, path)
 
 
-def main(argv=None):
-    parser = OneLineParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default="out/closed_loop_fmu", help="output folder (default: %(default)s)")
-    parser.add_argument("--fmu-dir", metavar="DIR", help="use the FMUs in DIR instead of building them")
-    parser.add_argument("--hours", type=float, default=3.0, help="simulated time (default: %(default)s)")
-    parser.add_argument("--modes", type=int, default=10, help="flexible modes (default: %(default)s)")
-    parser.add_argument("--bandwidth", type=float, default=0.002,
-                        help="PD bandwidth on the rigid inertia, rad/s (default: %(default)s)")
+def fmu_folder(text):
+    """Option type: a folder holding the three FMUs of `fmu.master.FMUS`."""
+    folder = Path(text)
+    if not folder.is_dir():
+        raise argparse.ArgumentTypeError(f"{folder} is not a folder")
+    missing = [name for name in FMUS.values() if not (folder / name).is_file()]
+    if missing:
+        raise argparse.ArgumentTypeError(f"{folder} lacks {', '.join(missing)} (build with python -m fmu build)")
+    return folder
+
+
+def parse_arguments(argv):
+    """The options, each checked against its accepted range before any work (before the FMUs are built)."""
+    parser = OneLineParser(description=__doc__.split("\n\n")[0], epilog=RUN_EPILOG)
+    parser.add_argument("--out", type=output_folder, default="out/closed_loop_fmu", help=OUTPUT_HELP)
+    parser.add_argument("--fmu-dir", metavar="DIR", type=fmu_folder,
+                        help="use the FMUs in DIR instead of building them")
+    parser.add_argument("--hours", type=duration_hours(DT), default=3.0,
+                        help=f"simulated time, at most {MAX_SIMULATION_STEPS} steps of {DT:g} s "
+                             "(default: %(default)s)")
+    parser.add_argument("--modes", type=count(1, MAX_MODES), default=10,
+                        help=f"flexible modes, 1 to {MAX_MODES}, the plant FMU's bound (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=real(0, NYQUIST, low_open=True, high_open=True, unit="rad/s"),
+                        default=0.002, help=f"PD bandwidth on the rigid inertia, rad/s, below the {NYQUIST:.4g} "
+                                            f"rad/s Nyquist frequency of the {DT:g} s controller "
+                                            "(default: %(default)s)")
     parser.add_argument("--no-ssp", action="store_true", help="skip the SSP run")
-    args = parser.parse_args(argv)
-    try:
-        if not (math.isfinite(args.hours) and args.hours > 0):
-            raise ValueError(f"--hours must be > 0, got {args.hours}")
-        if not (math.isfinite(args.bandwidth) and args.bandwidth > 0):
-            raise ValueError(f"--bandwidth must be > 0, got {args.bandwidth}")
-        if args.modes < 1:
-            raise ValueError(f"--modes must be >= 1, got {args.modes}")
-        spec = LoopSpec.ats_d_hold(n_modes=args.modes, bandwidth=args.bandwidth)
-        actuated = LoopSpec.ats_d_slew(n_modes=args.modes, bandwidth=args.bandwidth)
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        timings = {}
-        if args.fmu_dir:
-            fmu_dir = Path(args.fmu_dir)
-            missing = [name for name in FMUS.values() if not (fmu_dir / name).is_file()]
-            if missing:
-                raise ValueError(f"--fmu-dir {fmu_dir} lacks {', '.join(missing)} (build with python -m fmu build)")
-        else:
-            from fmu.build import BuildError, build_fmus
-            fmu_dir = out / "fmus"
-            start = time.perf_counter()
-            try:
-                build_fmus(fmu_dir)
-            except BuildError as error:
-                raise ValueError(str(error)) from None
-            timings["build_s"] = time.perf_counter() - start
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    steps = int(round(args.hours * 3600 / spec.dt))
+    return parser.parse_args(argv)
+
+
+@scenario_main
+def main(argv=None):
+    args = parse_arguments(argv)
+    spec = LoopSpec.ats_d_hold(n_modes=args.modes, bandwidth=args.bandwidth)
+    actuated = LoopSpec.ats_d_slew(n_modes=args.modes, bandwidth=args.bandwidth)
+    with OutputFolder(args.out, OWNED) as out:
+        results = compare(args, spec, actuated, out)
+    report(results)
+    print(f"wrote closed_loop_fmu.png, closed_loop_fmu_actuated.png and results.json to {args.out}/")
+    return 0
+
+
+def report(results):
+    """Print the run times and the largest differences."""
+    timings, relative = results["timings_s"], results["fmu_vs_python_control"]["max_relative_difference"]
+    relative_actuated = results["actuated"]["fmu_vs_closed_loop"]["max_relative_difference"]
+    print(f"{results['steps']} steps of {results['dt_s']} s: FMUs {timings['fmu_loop_s']:.1f} s, python-control "
+          f"{timings['python_control_s']:.1f} s")
+    print(f"FMU vs python-control, max relative difference: attitude {relative['attitude']:.1e}, "
+          f"root moment 1 {relative['root_moment_1']:.1e}, root moment 2 {relative['root_moment_2']:.1e}")
+    print(f"actuated loop, FMU vs ClosedLoop, max relative difference: attitude "
+          f"{relative_actuated['attitude']:.1e}, root moment 1 {relative_actuated['root_moment_1']:.1e}, "
+          f"firing {relative_actuated['firing']:.1e} ({results['actuated']['firing_count']} firings)")
+    if "ssp_vs_gauss_seidel" in results:
+        ssp_rel = results["ssp_vs_gauss_seidel"]["max_relative_difference"]
+        print(f"SSP (Jacobi) vs FMUs (Gauss-Seidel): attitude {ssp_rel['attitude']:.1e}, "
+              f"root moment 1 {ssp_rel['root_moment_1']:.1e}")
+
+
+def compare(args, spec, actuated, out):
+    """Build the FMUs (unless --fmu-dir), run both loops both ways; figures and results.json into `out`.
+
+    Returns the results (what results.json holds).
+    """
+    timings = {}
+    if args.fmu_dir:
+        fmu_dir = fmu_dir_shown = args.fmu_dir
+    else:
+        from fmu.build import BuildError, build_fmus
+        fmu_dir, fmu_dir_shown = out / "fmus", args.out / "fmus"
+        start = time.perf_counter()
+        try:
+            build_fmus(fmu_dir)
+        except BuildError as error:
+            raise ValueError(str(error)) from None
+        timings["build_s"] = time.perf_counter() - start
+    steps = simulation_steps(args.hours, spec.dt)
     start = time.perf_counter()
     fmu_run = cosimulate(fmu_dir, spec, steps)
     timings["fmu_loop_s"] = time.perf_counter() - start
@@ -172,7 +218,7 @@ def main(argv=None):
             "firing_count": pair.firings, "total_impulse_N_s": pair.impulse,
             "peaks": {n: float(np.max(np.abs(reference_actuated[n]))) for n in ACTUATED_SIGNALS},
         },
-        "fmu_dir": str(fmu_dir), "figures": ["closed_loop_fmu.png", "closed_loop_fmu_actuated.png"],
+        "fmu_dir": str(fmu_dir_shown), "figures": ["closed_loop_fmu.png", "closed_loop_fmu_actuated.png"],
     }
     if not args.no_ssp:
         from fmu.ssp import simulate, write_ssp
@@ -188,19 +234,7 @@ def main(argv=None):
     plot(out / "closed_loop_fmu.png", fmu_run, reference, spec)
     plot_actuated(out / "closed_loop_fmu_actuated.png", fmu_actuated, reference_actuated, actuated)
     write_results(out / "results.json", results)
-    print(f"{steps} steps of {spec.dt} s: FMUs {timings['fmu_loop_s']:.1f} s, python-control "
-          f"{timings['python_control_s']:.1f} s")
-    print(f"FMU vs python-control, max relative difference: attitude {relative['attitude']:.1e}, "
-          f"root moment 1 {relative['root_moment_1']:.1e}, root moment 2 {relative['root_moment_2']:.1e}")
-    print(f"actuated loop, FMU vs ClosedLoop, max relative difference: attitude "
-          f"{relative_actuated['attitude']:.1e}, root moment 1 {relative_actuated['root_moment_1']:.1e}, "
-          f"firing {relative_actuated['firing']:.1e} ({pair.firings} firings)")
-    if "ssp_vs_gauss_seidel" in results:
-        ssp_rel = results["ssp_vs_gauss_seidel"]["max_relative_difference"]
-        print(f"SSP (Jacobi) vs FMUs (Gauss-Seidel): attitude {ssp_rel['attitude']:.1e}, "
-              f"root moment 1 {ssp_rel['root_moment_1']:.1e}")
-    print(f"wrote closed_loop_fmu.png, closed_loop_fmu_actuated.png and results.json to {out}/")
-    return 0
+    return results
 
 
 if __name__ == "__main__":

@@ -8,15 +8,16 @@ R*, with the tip pinned (WT/WB = inf) and free (WT/WB = 0).
 Figures 6, 7: antisymmetric modes, WT/WB against lambda*L0 for a family of
 Is/IB, at R* = 0.01 and R* = 0.10.
 The given satellite (default ATS-D) is marked at its exact roots.  Writes
-PNG files and results.json to --out (default: out/design_charts).
+PNG files and results.json to --out (default: out/design_charts), replacing
+those of the previous run only when the run succeeds.
 """
 
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from common import OneLineParser, open_figures, save_figure, write_results
+from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, open_figures, output_folder,
+                    satellite_file, save_figure, scenario_main, write_results)
 from statespace import Satellite, natural_modes
 from statespace.design_charts import body_to_boom_pair_inertia_at_root, tip_to_boom_mass_at_root
 
@@ -24,6 +25,7 @@ BETA = np.linspace(0.02, 8.0, 4000)
 WS_WB = (0.0, 1.0, 3.0, 10.0, 30.0, 100.0, np.inf)
 R_STAR = (0.001, 0.005, 0.010, 0.025, 0.050, 0.075, 0.100)
 IS_IB = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0, np.inf)
+OWNED = ("figure_[3-7]_*.png", "results.json")
 
 
 
@@ -57,19 +59,30 @@ def chart(out, name, title, ylabel, curves, marks):
     return save_figure(fig, out / name)
 
 
-def main(argv=None):
-    parser = OneLineParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", default="out/design_charts", help="output folder (default: %(default)s)")
-    parser.add_argument("--satellite", metavar="FILE.toml", help="satellite to mark (default: ATS-D)")
+def parse_arguments(argv):
+    """The options, each checked before any work."""
+    parser = OneLineParser(description=__doc__.split("\n\n")[0], epilog=RUN_EPILOG)
+    parser.add_argument("--out", type=output_folder, default="out/design_charts", help=OUTPUT_HELP)
+    parser.add_argument("--satellite", metavar="FILE.toml", type=satellite_file,
+                        help="satellite to mark (default: ATS-D)")
     parser.add_argument("--show", action="store_true", help="open the figures when done")
-    args = parser.parse_args(argv)
-    try:
-        sat = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
-    except (ValueError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 2
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    return parser.parse_args(argv)
+
+
+@scenario_main
+def main(argv=None):
+    args = parse_arguments(argv)
+    sat = args.satellite if args.satellite is not None else Satellite.ats_d()
+    with OutputFolder(args.out, OWNED) as out:
+        figures = charts(sat, out)
+    print(f"wrote {len(figures)} charts and results.json to {args.out}/")
+    if args.show:
+        open_figures([args.out / p.name for p in figures])
+    return 0
+
+
+def charts(sat, out):
+    """Figures 3-7 with `sat` marked, and results.json, into `out`; returns the figures."""
     r = sat.ratios
     modes = natural_modes(sat, 6)
     sym = modes.lambda_L0[modes.family == "symmetric"]
@@ -104,10 +117,7 @@ def main(argv=None):
                "symmetric_lambda_L0": sym.tolist(), "antisymmetric_lambda_L0": anti.tolist(),
                "figures": [p.name for p in figures]}
     write_results(out / "results.json", results)
-    print(f"wrote {len(figures)} charts and results.json to {out}/")
-    if args.show:
-        open_figures(figures)
-    return 0
+    return figures
 
 
 if __name__ == "__main__":

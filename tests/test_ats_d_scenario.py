@@ -169,11 +169,14 @@ def test_low_buckling_moment_exceeds(tmp_path, default_run):
     worst = max(r["peak_moment_total_ft_lb"] for r in default_run["results"]["resonance"])
     assert 1e-4 < worst < 1e-3
     # mode 1 is the worst resonance, so a shorter survey (3 resonances, 10
-    # model modes, no extra damping sweep) reaches the same verdict faster
+    # model modes, no extra damping sweep) reaches the same verdict faster;
+    # the folder holds a figure of an earlier 10-mode run, which must go
+    (tmp_path / "mode_07_shape_curvature.png").write_bytes(b"stale figure of an earlier run")
     result, _ = run_scenario("--out", tmp_path, "--buckling-moment", "1e-4", "--modes", "3",
                              "--model-modes", "10", "--sweep-zeta", "1e-3")
     assert result.returncode == 0, result.stderr
     results = json.loads((tmp_path / "results.json").read_text())
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(results["figures"] + ["results.json"])
     assert results["verdict"] == "exceeds"
     assert results["buckling_moment_ft_lb"] == 1e-4
     assert max(r["peak_moment_total_ft_lb"] for r in results["resonance"]) == pytest.approx(worst, rel=1e-2)

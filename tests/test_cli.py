@@ -60,8 +60,8 @@ def test_bad_toml_value(tmp_path):
     path.write_text('units = "US"\n[body]\nmass = 1\ninertia = 1\nradius = 1\n'
                     '[booms]\nlength = -5\nmass_per_length = 1\nbending_stiffness = 1\ntip_mass = 0\n')
     result = run("modes", "--satellite", str(path))
-    assert result.returncode != 0 and "Traceback" not in result.stderr
-    assert "boom_length = -5.0" in result.stderr
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "booms.length" in result.stderr and "-5.0" in result.stderr
 
 
 def test_plot_writes_a_png(tmp_path):
@@ -69,3 +69,21 @@ def test_plot_writes_a_png(tmp_path):
     result = run("plot", "--count", "4", "--out", str(out))
     assert result.returncode == 0, result.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_failed_plot_leaves_the_previous_figure(tmp_path, monkeypatch, capsys):
+    """``plot`` writes beside --out and renames: a plot that fails half-way changes nothing."""
+    from statespace import __main__ as cli
+    from statespace import plotting
+
+    def fail_half_way(modes, path):
+        Path(path).write_bytes(b"half a figure")
+        raise ValueError("the plot failed")
+
+    out = tmp_path / "modes.png"
+    out.write_bytes(b"the previous figure")
+    monkeypatch.setattr(plotting, "plot_mode_shapes", fail_half_way)
+    assert cli.main(["plot", "--count", "2", "--out", str(out)]) == 2
+    assert capsys.readouterr().err == "error: the plot failed\n"
+    assert out.read_bytes() == b"the previous figure"
+    assert list(tmp_path.iterdir()) == [out]

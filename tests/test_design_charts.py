@@ -6,6 +6,7 @@ roots and diverge at the hinged-tip roots of its root condition (Blevins,
 Table 8-1, as in tests/test_limiting_cases.py).
 """
 
+import json
 import math
 import subprocess
 import sys
@@ -65,9 +66,14 @@ def test_charts_pass_through_the_exact_roots_of_ats_d():
 
 
 def test_design_charts_script(tmp_path):
+    """A run replaces what it owns: a stale chart of an earlier run goes, the user's own file stays."""
+    (tmp_path / "figure_6_antisymmetric_R0.05.png").write_bytes(b"stale chart of an earlier run")
+    (tmp_path / "notes.txt").write_text("the user's")
     result = subprocess.run([sys.executable, "scenarios/design_charts.py", "--out", str(tmp_path)],
                             cwd=REPO, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     pngs = sorted(tmp_path.glob("figure_*.png"))
     assert len(pngs) == 5 and all(p.read_bytes()[:4] == b"\x89PNG" for p in pngs)
-    assert (tmp_path / "results.json").exists()
+    assert sorted(json.loads((tmp_path / "results.json").read_text())["figures"]) == [p.name for p in pngs]
+    assert (tmp_path / "notes.txt").read_text() == "the user's"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([p.name for p in pngs] + ["notes.txt", "results.json"])
