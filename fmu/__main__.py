@@ -5,18 +5,48 @@ flexsat_thruster.fmu into DIR (pythonfmu, FMI 2.0 co-simulation; see
 `fmu.build`).  With ``--native``: writes the Python-free plant FMU
 flexsat_native_plant.fmu (compiled C, Model Exchange and Co-Simulation; see
 `fmu.native`), with ``--satellite``, ``--modes``, ``--zeta`` and
-``--station`` options.  Errors are reported in one line with a non-zero
-exit status.
+``--station`` options (refused without ``--native``).
+
+Every input is checked before any work.  Errors are reported in one line
+naming the option, with a non-zero exit status (2: the command line does not
+parse, 1: a value or a build step failed) and no traceback.  A failed build
+leaves no output folder it created and no partial FMU: the FMUs are built in
+a folder of the run's own inside DIR (a unique temporary name, so that
+concurrent builds into one DIR do not collide) and renamed into place when
+complete.
 """
 
 import argparse
+import os
+import shutil
 import sys
+import tempfile
+from pathlib import Path
 
 
 class _OneLineParser(argparse.ArgumentParser):
     def error(self, message):
-        print(f"error: {message}", file=sys.stderr)
+        from .native import one_line
+        print(f"error: {one_line(message)}", file=sys.stderr)
         sys.exit(2)
+
+
+def _build_pythonfmu(args, native):
+    """The three pythonfmu FMUs into ``args.out``; returns their paths."""
+    from .build import build_fmus
+    compiler = native.find_compiler(args.cc, "--cc")
+    with native.output_folder(args.out, "--out") as out:
+        staging = Path(tempfile.mkdtemp(dir=out, prefix=".flexsat_fmus.", suffix=".partial"))
+        try:
+            written = build_fmus(staging, compiler=compiler)
+            paths = []
+            for path in written.values():
+                target = out / Path(path).name
+                os.replace(path, target)
+                paths.append(target)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+    return paths
 
 
 def main(argv=None):
@@ -26,7 +56,8 @@ def main(argv=None):
                                 description="Build flexsat_plant.fmu, flexsat_controller.fmu and "
                                             "flexsat_thruster.fmu (FMI 2.0 co-simulation), or with "
                                             "--native the compiled, Python-free plant FMU.")
-    build.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+    build.add_argument("--out", required=True, metavar="DIR",
+                       help="output folder (created; removed again if the build fails)")
     build.add_argument("--cc", metavar="COMPILER", help="C compiler (default: $CC or cc)")
     build.add_argument("--native", action="store_true",
                        help="build the Python-free plant FMU (Model Exchange and Co-Simulation in C)")
@@ -36,13 +67,20 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.native:
         return native.run(args)
-    from .build import BuildError, build_fmus
+    given = [option for dest, option in native.NATIVE_OPTIONS if getattr(args, dest) not in (None, [])]
+    if given:
+        parser.error(f"{given[0]} applies only with --native (it sets up the native plant FMU)")
+    from .build import BuildError
     try:
-        written = build_fmus(args.out, compiler=args.cc)
-    except (BuildError, OSError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        with native.one_line_warnings():
+            written = _build_pythonfmu(args, native)
+    except (BuildError, native.NativeBuildError, OSError, ValueError, ArithmeticError) as error:
+        print(f"error: {native.one_line(error)}", file=sys.stderr)
         return 1
-    for path in written.values():
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+    for path in written:
         print(path)
     return 0
 

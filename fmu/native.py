@@ -4,7 +4,8 @@
 [--station NAME:QUANTITY:POSITION[:BOOM]] [--nominal-input U] [--name NAME] [--cc CC]``
 writes ``DIR/flexsat_native_plant.fmu`` (the name always contains ``native``)
 and prints its path; `build_native_fmu` does the same from Python.  Errors
-are one line on stderr, exit status 1.
+are one line on stderr naming the option, exit status 1 (2 when the command
+line does not parse), no traceback.
 
 The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
 (every FMU variable is SI):
@@ -43,28 +44,55 @@ input, so that a Model Exchange importer's absolute tolerances
 A zeta out of [0, 1), a non-finite input or state, a non-positive or
 non-finite communication step, a call in the wrong state: fmi2Error with a
 logged message naming the function, the variable and the value; the value is
-not taken.  See fmu/native/flexsat_native_plant.c for the state machine.
+not taken.  A step that would overflow (zero-order-hold factors or states not
+finite: a communication step past about 1e154 s, or states past about 1e300)
+and a read of an output or derivative that is not finite: fmi2Error with a
+logged message, and the instance is left as it was (no error state), so that
+the importer can retry with a smaller step or restore an FMU state.  See
+fmu/native/flexsat_native_plant.c for the state machine.
+
+Inputs of a build are checked before any work, each error naming the
+parameter (the command-line option) and the accepted range: ``modes`` in
+[1, MAX_MODES], at most MAX_STATIONS stations (`statespace.limits`), zeta in
+[0, 1), a finite nominal input > 0; station names unique, made of letters,
+digits and ``_`` (not starting with a digit) and different from every other
+variable of the FMU (inputs, outputs, zeta, the satellite's constants,
+n_modes, the states ``q_*``, ``dq_*``); station positions finite and on the
+satellite (displacement: u in [-(R + L0), R + L0], bending moment: z in
+[0, L0], in m); the output folder not an existing file and writable; the C
+compiler an existing program.  A failed build leaves no folder it created
+and no partial file; the FMU is written under a unique temporary name in the
+output folder and renamed into place, so concurrent builds into one folder
+do not collide.
 """
 
 __all__ = ["build_native_fmu", "NativeBuildError", "main", "add_arguments", "run", "MODEL_IDENTIFIER",
-           "TEMPLATE"]
+           "TEMPLATE", "output_folder", "find_compiler", "one_line", "one_line_warnings"]
 
 import argparse
+import contextlib
 import hashlib
+import math
+import numbers
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
 import uuid
+import warnings
 import zipfile
+from collections import namedtuple
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
 import numpy as np
 
-from statespace.signals import FMI_BASE_UNITS, SATELLITE_QUANTITIES, fmi_unit
+from statespace.limits import MAX_MODES, MAX_STATIONS
+from statespace.signals import FMI_BASE_UNITS, INPUTS, OUTPUTS, SATELLITE_QUANTITIES, fmi_unit
+from statespace.validation import count_at_least
 
 HERE = Path(__file__).resolve().parent
 TEMPLATE_DIR = HERE / "native"
@@ -75,6 +103,8 @@ FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 MODEL_IDENTIFIER = "flexsat_native_plant"
 GENERATION_TOOL = "flexsat fmu.native"
 DEFAULT_STEP = 0.1
+DEFAULT_MODES = 10
+DEFAULT_ZETA = 1e-3
 NOMINAL_INPUT = 1e-3     # N, N m: the input scale behind the states' nominal values
 
 #: unit name -> exponents of the SI base units (one table for every FMU: statespace.signals)
@@ -88,6 +118,199 @@ class NativeBuildError(RuntimeError):
     """A build step failed (message fit for one line)."""
 
 
+def one_line(error):
+    """The message of `error` on one line (a compiler's or a parser's multi-line text joined with ' | ')."""
+    text = str(error).strip() or type(error).__name__
+    return " | ".join(line.strip() for line in text.splitlines() if line.strip())
+
+
+# -- checks of the build's inputs, before any work ----------------------------------------------
+
+#: the parameter names of `build_native_fmu`, as its errors name them
+API_LABELS = {"modes": "modes", "zeta": "zeta", "stations": "stations", "nominal_input": "nominal_input",
+              "name": "name", "out_dir": "out_dir", "compiler": "compiler"}
+#: the same, as the command line's errors name them
+CLI_LABELS = {"modes": "--modes", "zeta": "--zeta", "stations": "--station", "nominal_input": "--nominal-input",
+              "name": "--name", "out_dir": "--out", "compiler": "--cc"}
+
+#: the longest modelIdentifier: <name>.fmu and the temporary folder .<name>.XXXXXXXX.partial must fit in the
+#: 255 bytes of a file name
+MAX_NAME_LENGTH = 200
+STATION_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+STATE_NAME = re.compile(r"d?q_(translation|rotation|[0-9]+)\Z")
+QUANTITIES = ("displacement", "bending_moment")
+
+
+def _check_modes(modes, label):
+    return count_at_least(label, modes, 1, "flexible modes kept", maximum=MAX_MODES)
+
+
+def _real(value):
+    """`value` as a float if it is a real number (not a bool), else None; an int too large for a float is inf."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return None
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def _check_zeta(zeta, label):
+    value = _real(zeta)
+    if value is None:
+        raise ValueError(f"{label} must be a number in [0, 1) (one damping ratio for every flexible mode), "
+                         f"got {zeta!r}")
+    if not (math.isfinite(value) and 0 <= value < 1):
+        raise ValueError(f"{label} = {value!r} out of range [0, 1) (one damping ratio for every flexible mode)")
+    return value
+
+
+def _check_nominal_input(nominal_input, label):
+    value = _real(nominal_input)
+    if value is None:
+        raise ValueError(f"{label} must be a finite number > 0 (N, N m), got {nominal_input!r}")
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{label} = {value!r} out of range: accepted range is (0, inf) (N, N m), finite")
+    return value
+
+
+def _check_name(name, label):
+    if not (isinstance(name, str) and name.isidentifier() and name.isascii() and "native" in name
+            and len(name) <= MAX_NAME_LENGTH):
+        shown = name if not isinstance(name, str) or len(name) <= 60 else f"{name[:40]}... ({len(name)} characters)"
+        raise ValueError(f"{label} must be a C identifier (ASCII letters, digits, '_') of 6 to {MAX_NAME_LENGTH} "
+                         f"characters containing 'native', got {shown!r}")
+    return name
+
+
+def _reserved(name):
+    """What `name` already is in every native FMU (``None`` if it is free for a station)."""
+    if name in OUTPUTS:
+        return "standard output"
+    if name in INPUTS:
+        return "input"
+    if name == "zeta":
+        return "parameter"
+    if name == "n_modes" or name in {n for n, _, _ in SATELLITE_QUANTITIES}:
+        return "constant"
+    if STATE_NAME.match(name):
+        return "state (q_translation, q_rotation, q_1, ... and dq_*)"
+    return None
+
+
+def _check_stations(stations, satellite, label):
+    """`stations` (items with name, quantity, position, boom) checked against the SI `satellite`.
+
+    Items of the command line also carry their ``text``, which the errors quote.
+    """
+    stations = tuple(stations)
+    if len(stations) > MAX_STATIONS:
+        raise ValueError(f"{label}: {len(stations)} stations, at most {MAX_STATIONS} are accepted "
+                         f"(statespace.limits.MAX_STATIONS)")
+    half = satellite.body_radius + satellite.boom_length
+    seen = {}
+    for k, station in enumerate(stations):
+        text = getattr(station, "text", None)
+        where = f"{label} {text!r}" if text is not None else f"{label}[{k}]"
+        name, quantity = getattr(station, "name", None), getattr(station, "quantity", None)
+        position, boom = getattr(station, "position", None), getattr(station, "boom", None)
+        if not (isinstance(name, str) and STATION_NAME.match(name)):
+            raise ValueError(f"{where}: name {name!r} is not a valid variable name for this FMU (ASCII letters, "
+                             f"digits and '_', not starting with a digit)")
+        kind = _reserved(name)
+        if kind:
+            raise ValueError(f"{where}: name {name!r} clashes with the FMU's {kind} of that name "
+                             f"(station names must differ from every other variable)")
+        if name in seen:
+            raise ValueError(f"{where}: name {name!r} is already used by {seen[name]} "
+                             f"(station names must be unique)")
+        seen[name] = where
+        if quantity not in QUANTITIES:
+            raise ValueError(f"{where}: quantity {quantity!r} must be 'displacement' or 'bending_moment'")
+        if isinstance(boom, bool) or not isinstance(boom, numbers.Integral) or boom not in (1, 2):
+            raise ValueError(f"{where}: boom {boom!r} must be 1 or 2")
+        if quantity == "displacement":
+            low, high = -half, half
+            what = "u from the centre of mass: [-(R + L0), R + L0]"
+        else:
+            low, high = 0.0, satellite.boom_length
+            what = "z from the root of the boom: [0, L0]"
+        value = _real(position)
+        if value is None or not (math.isfinite(value) and low <= value <= high):
+            problem = "off the satellite" if value is not None and math.isfinite(value) else "not a finite number"
+            raise ValueError(f"{where}: position {position!r} is {problem}: accepted range is "
+                             f"[{low!r}, {high!r}] m ({what}, in m)")
+    return stations
+
+
+def find_compiler(compiler=None, label="compiler"):
+    """The path of the C compiler: `compiler`, else ``$CC``, else ``cc`` or ``gcc`` on PATH.
+
+    Raises `ValueError` naming `label` (or ``$CC``) if the one asked for is not an executable program,
+    `NativeBuildError` if there is none at all.
+    """
+    if compiler is not None:
+        source, program = label, compiler
+    elif os.environ.get("CC"):
+        source, program = "$CC", os.environ["CC"]
+    else:
+        found = shutil.which("cc") or shutil.which("gcc")
+        if not found:
+            raise NativeBuildError(f"no C compiler found (give {label} or set CC): the FMU binaries are "
+                                   f"compiled at build time")
+        return found
+    found = shutil.which(program) if isinstance(program, (str, os.PathLike)) and str(program) else None
+    if not found:
+        raise ValueError(f"{source} {str(program)!r}: no such C compiler (not an executable file, nor a program "
+                         f"on PATH)")
+    return found
+
+
+@contextlib.contextmanager
+def output_folder(path, label="out_dir"):
+    """The output folder `path`, created if missing; removed again (with the parents created) if the body fails.
+
+    Checked before any work: not an existing file, creatable, writable (a temporary file is made and removed).
+    Errors name `label`.  Yields the folder as a `Path`.
+    """
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise ValueError(f"{label}: the output folder must be a non-empty path, got {path!r}")
+    folder = Path(path)
+    created = []
+    try:
+        if folder.exists() and not folder.is_dir():
+            raise ValueError(f"{label} {str(folder)!r}: exists and is not a folder")
+        probe = folder
+        while not probe.exists():
+            created.append(probe)
+            if probe.parent == probe:
+                break
+            probe = probe.parent
+        if created and not probe.is_dir():
+            raise ValueError(f"{label} {str(folder)!r}: {str(probe)!r} is not a folder")
+    except OSError as error:
+        raise ValueError(f"{label} {str(folder)!r}: {error.strerror or error}") from None
+
+    def remove_created():
+        for directory in created:          # deepest first; only if still empty (nothing of anyone else)
+            with contextlib.suppress(OSError):
+                directory.rmdir()
+
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        handle, probe_file = tempfile.mkstemp(dir=folder, prefix=".flexsat_write_test_")
+        os.close(handle)
+        os.unlink(probe_file)
+    except OSError as error:
+        remove_created()
+        raise ValueError(f"{label} {str(folder)!r}: cannot write there ({error.strerror or error})") from None
+    try:
+        yield folder
+    except BaseException:
+        remove_created()
+        raise
+
+
 # -- the plant's data -----------------------------------------------------------------
 
 def _nominals(omega, b, scale):
@@ -98,6 +321,12 @@ def _nominals(omega, b, scale):
     derive absolute tolerances from these (abstol = reltol * nominal); 1 where a mode is not excited.
     """
     nominal = np.ones(2 * omega.size)
+    with np.errstate(over="ignore", under="ignore"):     # checked by _build, naming nominal_input
+        _fill_nominals(nominal, omega, b, scale)
+    return nominal
+
+
+def _fill_nominals(nominal, omega, b, scale):
     for j, w in enumerate(omega):
         gain = float(np.max(np.abs(b[j]))) * scale
         if gain == 0:
@@ -106,7 +335,6 @@ def _nominals(omega, b, scale):
             nominal[2 * j], nominal[2 * j + 1] = gain / 2, gain
         else:
             nominal[2 * j], nominal[2 * j + 1] = gain / w**2, gain / w
-    return nominal
 
 
 def _modal_data(satellite, modes, zeta, stations, nominal_input):
@@ -115,15 +343,7 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
     from statespace.plant import modal_parameters
     from statespace.signals import INPUTS, OUTPUTS, signal_description
 
-    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or modes < 0:
-        raise ValueError(f"modes must be an integer >= 0 (flexible modes kept), got {modes!r}")
-    if not (isinstance(nominal_input, (int, float, np.floating)) and np.isfinite(nominal_input)
-            and nominal_input > 0):
-        raise ValueError(f"nominal_input = {nominal_input!r} must be a finite number > 0 (N, N m)")
-    if isinstance(zeta, bool) or not isinstance(zeta, (int, float, np.floating)) \
-            or not (np.isfinite(zeta) and 0 <= zeta < 1):
-        raise ValueError(f"zeta = {zeta!r} out of range [0, 1) (one damping ratio for every flexible mode)")
-    sat = satellite.to_si()
+    sat = satellite.to_si()      # modes, zeta, stations, nominal_input: checked by _build
     system = statespace.plant(sat, modes=int(modes), zeta=float(zeta), stations=tuple(stations))
     omega, _ = modal_parameters(system)
     a = np.asarray(system.A, float)
@@ -139,6 +359,8 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
     if rigid != 2 or np.any(omega[:2] != 0):
         raise NativeBuildError("expected the two rigid-body blocks (w = 0) first")
     station_names = [s.name for s in stations]
+    if len(set(station_names)) != len(station_names) or set(station_names) & set(OUTPUTS):
+        raise NativeBuildError("station names must be unique and differ from the standard outputs")
     outputs = []
     for name in list(OUTPUTS) + station_names:
         if name in OUTPUTS:
@@ -203,6 +425,21 @@ def _c_string(text):
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+def _c_comment(text):
+    """`text` safe inside a C comment: printable ASCII (others as \\uXXXX), '/' and '*' escaped (no comment
+    end or nested comment start, which -Wcomment reports)."""
+    safe = "".join(ch if 32 <= ord(ch) < 127 else f"\\u{ord(ch):04x}" for ch in text)
+    return safe.replace("/", "\\/").replace("*", "\\*")
+
+
+_XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def _xml_text(text):
+    """`text` with the characters XML 1.0 cannot hold (control characters) written as \\xNN."""
+    return _XML_INVALID.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+
+
 def _c_array(values, per_line=3):
     items = [_c_double(v) for v in values]
     lines = [", ".join(items[k:k + per_line]) for k in range(0, len(items), per_line)]
@@ -228,7 +465,7 @@ def _header(data, vr, guid, model_identifier, data_hash):
     return f"""/*
  * modal_data.h -- GENERATED by {GENERATION_TOOL} (fmu/native.py); do not edit.
  *
- * Satellite: {sat.name} (SI)
+ * Satellite: {_c_comment(sat.name)} (SI)
 {quantities}
  * Flexible modes: {data['modes']}, default zeta = {data['zeta']!r}
  * Modal data sha256: {data_hash}
@@ -297,7 +534,7 @@ def _model_description(data, vr, guid, model_identifier):
         "fmiVersion": "2.0",
         "modelName": model_identifier,
         "guid": guid,
-        "description": (f"Truncated modal model of a satellite with two flexible booms ({sat.name}, "
+        "description": (f"Truncated modal model of a satellite with two flexible booms ({_xml_text(sat.name)}, "
                         f"{data['modes']} flexible modes), compiled C: Model Exchange (modal ODE) and "
                         f"Co-Simulation (exact zero-order-hold steps)"),
         "author": "flexsat",
@@ -337,7 +574,7 @@ def _model_description(data, vr, guid, model_identifier):
                           unit=unit)
     for k, (name, unit, text) in enumerate(SATELLITE_QUANTITIES):
         index[name] = add(name, vr["constant0"] + k,
-                          f"{text} ({unit.replace('.', ' ')}; built into this FMU: {sat.name})",
+                          f"{text} ({unit.replace('.', ' ')}; built into this FMU: {_xml_text(sat.name)})",
                           "local", "constant", initial="exact", unit=unit, start=repr(float(getattr(sat, name))))
     index["n_modes"] = add("n_modes", vr["n_modes"], "number of flexible modes kept, in frequency order (built "
                            "into this FMU)", "local", "constant", kind="Integer", initial="exact",
@@ -477,20 +714,26 @@ def compile_command(compiler, source, output, include=None, extra=()):
     return command + ["-o", str(output), str(source), "-lm"]
 
 
-def _compile(compiler, sources, output):
-    compiler = compiler or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if not compiler:
-        raise NativeBuildError("no C compiler found (set CC): the native FMU's binary is compiled at build time")
+def _compile(compiler, sources, output, source=None):
+    """Compile with `compiler` (a path, see `find_compiler`, given as `source`: an option or $CC); a failure is
+    one line (the first error)."""
     command = compile_command(compiler, sources / SOURCE_NAME, output)
-    result = subprocess.run(command, capture_output=True, text=True)
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, errors="replace")
+    except OSError as error:
+        raise NativeBuildError(f"cannot run the C compiler {compiler!r}: {error.strerror or error}") from None
     if result.returncode != 0:
-        raise NativeBuildError(f"compiling the native FMU failed ({' '.join(command)}): "
-                               f"{(result.stderr or result.stdout).strip()}")
+        lines = [line.strip() for line in (result.stderr or result.stdout).splitlines() if line.strip()]
+        first = next((line for line in lines if "error" in line.lower()), lines[0] if lines else "no message")
+        more = f" (and {len(lines) - 1} more lines)" if len(lines) > 1 else ""
+        given = f" ({source})" if source else ""
+        raise NativeBuildError(f"compiling the native FMU with {compiler}{given} failed (exit status "
+                               f"{result.returncode}): {first}{more}")
     return result.stderr.strip()
 
 
-def build_native_fmu(satellite=None, modes=10, zeta=1e-3, out_dir=".", stations=(), name=MODEL_IDENTIFIER,
-                     compiler=None, nominal_input=NOMINAL_INPUT):
+def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out_dir=".", stations=(),
+                     name=MODEL_IDENTIFIER, compiler=None, nominal_input=NOMINAL_INPUT):
     """Generate, compile and package the native plant FMU.
 
     Parameters
@@ -498,13 +741,15 @@ def build_native_fmu(satellite=None, modes=10, zeta=1e-3, out_dir=".", stations=
     satellite : statespace.Satellite, optional
         Any unit system (converted to SI); default ATS-D.
     modes : int
-        Flexible modes kept (>= 0).
+        Flexible modes kept, in [1, statespace.limits.MAX_MODES].
     zeta : float
         Default (start) value of the tunable damping ratio, [0, 1).
     out_dir : str or Path
-        Output folder (created).
+        Output folder (created; removed again if the build fails and it was created).
     stations : sequence of statespace.Station
-        Extra outputs; positions in m (the FMU is SI).
+        Extra outputs, at most statespace.limits.MAX_STATIONS, with unique names (ASCII letters,
+        digits, '_') that differ from the FMU's other variables; positions in m (the FMU is SI), on the
+        satellite: u in [-(R + L0), R + L0] (displacement), z in [0, L0] (bending moment).
     name : str
         modelIdentifier and file stem; must contain ``native`` and be a C identifier.
     compiler : str, optional
@@ -518,65 +763,128 @@ def build_native_fmu(satellite=None, modes=10, zeta=1e-3, out_dir=".", stations=
     -------
     Path
         The written ``<name>.fmu``.
-    """
-    from statespace import Satellite
 
-    if not (isinstance(name, str) and name.isidentifier() and name.isascii() and "native" in name):
-        raise ValueError(f"name must be a C identifier containing 'native', got {name!r}")
+    Raises
+    ------
+    ValueError
+        A parameter out of range (checked before any work), naming it and the accepted range.
+    NativeBuildError
+        A build step failed.
+    """
+    return _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, API_LABELS)
+
+
+def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, labels):
+    from statespace import Satellite, Station
+
+    # every check first: nothing is computed, created or compiled for a request that will be refused
+    name = _check_name(name, labels["name"])
+    modes = _check_modes(modes, labels["modes"])
+    zeta = _check_zeta(zeta, labels["zeta"])
+    nominal_input = _check_nominal_input(nominal_input, labels["nominal_input"])
     satellite = Satellite.ats_d() if satellite is None else satellite
-    stations = tuple(stations)
-    data = _modal_data(satellite, modes, zeta, stations, nominal_input)
-    vr = _layout(data)
-    data_hash = _data_hash(data)
-    template = TEMPLATE.read_bytes()
-    guid_digest = hashlib.sha256(data_hash.encode() + name.encode() + template).digest()
-    guid = "{" + str(uuid.UUID(bytes=guid_digest[:16], version=4)) + "}"
-    header = _header(data, vr, guid, name, data_hash)
-    description = _model_description(data, vr, guid, name)
+    if not isinstance(satellite, Satellite):
+        raise ValueError(f"satellite must be a statespace.Satellite, got {type(satellite).__name__}")
+    stations = tuple(s if isinstance(s, Station) else Station(s.name, s.quantity, s.position, s.boom)
+                     for s in _check_stations(stations, satellite.to_si(), labels["stations"]))
+    compiler_source = labels["compiler"] if compiler is not None else "$CC" if os.environ.get("CC") else None
+    compiler = find_compiler(compiler, labels["compiler"])
     platform_name, extension = _platform()
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    target = out_dir / f"{name}.fmu"
-    with tempfile.TemporaryDirectory(prefix="flexsat_native_") as tmp:
-        root = Path(tmp)
-        sources = root / "sources"
-        sources.mkdir()
-        (sources / SOURCE_NAME).write_bytes(template)
-        (sources / HEADER_NAME).write_text(header)
-        for header_name in FMI_HEADERS:
-            (sources / header_name).write_bytes(fmi_header(header_name))
-        binaries = root / "binaries" / platform_name
-        binaries.mkdir(parents=True)
-        _compile(compiler, sources, binaries / f"{name}{extension}")
-        (root / "modelDescription.xml").write_bytes(description)
-        partial = target.with_name(target.name + ".partial")
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as archive:
-            for path in sorted(p for p in root.rglob("*") if p.is_file()):
-                archive.write(path, path.relative_to(root).as_posix())
-        os.replace(partial, target)
+    with output_folder(out_dir, labels["out_dir"]) as out:
+        target = out / f"{name}.fmu"
+        if target.exists() and not target.is_file():
+            raise ValueError(f"{labels['out_dir']} {str(out)!r}: {target.name} there is a folder, not a file: "
+                             f"the FMU cannot replace it")
+        # a folder of this build's own beside the target: concurrent builds into `out` never share a name,
+        # and the FMU appears under its name only when complete (os.replace)
+        partial = Path(tempfile.mkdtemp(dir=out, prefix=f".{name}.", suffix=".partial"))
+        try:
+            data = _modal_data(satellite, modes, zeta, stations, nominal_input)
+            unusable = ~(np.isfinite(data["nominal"]) & (data["nominal"] >= np.finfo(float).tiny))
+            if np.any(unusable):
+                k = int(np.flatnonzero(unusable)[0])
+                raise ValueError(f"{labels['nominal_input']} = {nominal_input!r} N makes the nominal value of "
+                                 f"{data['states'][k]} {float(data['nominal'][k])!r}: the nominal values must be "
+                                 f"finite normal numbers > 0 (give a nominal input nearer the satellite's inputs, "
+                                 f"default {NOMINAL_INPUT!r})")
+            vr = _layout(data)
+            data_hash = _data_hash(data)
+            template = TEMPLATE.read_bytes()
+            guid_digest = hashlib.sha256(data_hash.encode() + name.encode() + template).digest()
+            guid = "{" + str(uuid.UUID(bytes=guid_digest[:16], version=4)) + "}"
+            header = _header(data, vr, guid, name, data_hash)
+            description = _model_description(data, vr, guid, name)
+            with tempfile.TemporaryDirectory(prefix="flexsat_native_") as tmp:
+                root = Path(tmp)
+                sources = root / "sources"
+                sources.mkdir()
+                (sources / SOURCE_NAME).write_bytes(template)
+                (sources / HEADER_NAME).write_text(header, encoding="ascii")
+                for header_name in FMI_HEADERS:
+                    (sources / header_name).write_bytes(fmi_header(header_name))
+                binaries = root / "binaries" / platform_name
+                binaries.mkdir(parents=True)
+                _compile(compiler, sources, binaries / f"{name}{extension}", compiler_source)
+                (root / "modelDescription.xml").write_bytes(description)
+                written = partial / target.name
+                with zipfile.ZipFile(written, "w", zipfile.ZIP_DEFLATED) as archive:
+                    for path in sorted(p for p in root.rglob("*") if p.is_file()):
+                        archive.write(path, path.relative_to(root).as_posix())
+            os.replace(written, target)
+        finally:
+            shutil.rmtree(partial, ignore_errors=True)
     return target
 
 
 # -- command line -----------------------------------------------------------------------------
 
+#: a --station option as written: checked (with the build's other inputs) by `_check_stations`
+StationOption = namedtuple("StationOption", "name quantity position boom text")
+
+
 def _station(text):
-    from statespace import Station
+    """NAME:QUANTITY:POSITION[:BOOM] -> StationOption (the syntax only; the values are checked by the build)."""
     parts = text.split(":")
     if len(parts) not in (3, 4):
         raise argparse.ArgumentTypeError(f"station {text!r}: expected NAME:QUANTITY:POSITION[:BOOM]")
+    name, quantity = parts[0], parts[1]
     try:
         position = float(parts[2])
-        boom = int(parts[3]) if len(parts) == 4 else 1
-        return Station(parts[0], parts[1], position, boom)
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(f"station {text!r}: {error}") from None
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"station {text!r}: POSITION {parts[2]!r} is not a number (m)") from None
+    boom = 1
+    if len(parts) == 4:
+        if quantity != "bending_moment":
+            raise argparse.ArgumentTypeError(f"station {text!r}: BOOM is given for a bending_moment station only "
+                                             f"(a displacement station's position u names its boom by its sign)")
+        try:
+            boom = int(parts[3])
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"station {text!r}: BOOM {parts[3]!r} must be 1 or 2") from None
+    return StationOption(name, quantity, position, boom, text)
+
+
+def _number(parse):
+    """An argparse type: `parse(text)`, or the text itself when it does not parse (the build names the range)."""
+    def convert(text):
+        try:
+            return parse(text)
+        except ValueError:
+            return text
+    convert.__name__ = parse.__name__
+    return convert
 
 
 class _OneLineParser(argparse.ArgumentParser):
     def error(self, message):
-        print(f"error: {message}", file=sys.stderr)
+        print(f"error: {one_line(message)}", file=sys.stderr)
         sys.exit(2)
+
+
+#: the options `add_arguments` adds with ``out=False`` (dest, option): given without --native they are refused
+NATIVE_OPTIONS = (("satellite", "--satellite"), ("modes", "--modes"), ("zeta", "--zeta"), ("station", "--station"),
+                  ("nominal_input", "--nominal-input"), ("name", "--name"))
 
 
 def add_arguments(parser, out=True):
@@ -584,38 +892,93 @@ def add_arguments(parser, out=True):
 
     With ``out=False`` only the native-specific ones (``--satellite``, ``--modes``, ``--zeta``,
     ``--station``, ``--nominal-input``, ``--name``), for a parser that already has ``--out`` and
-    ``--cc`` (``python -m fmu build --native``); `run` reads ``args.out`` and ``args.cc``.
+    ``--cc`` (``python -m fmu build --native``); `run` reads ``args.out`` and ``args.cc``.  Every
+    native option is ``None`` (``--station``: empty) when not given; `run` supplies the defaults.
     """
     if out:
-        parser.add_argument("--out", required=True, metavar="DIR", help="output folder (created)")
+        parser.add_argument("--out", required=True, metavar="DIR",
+                            help="output folder (created; removed again if the build fails)")
         parser.add_argument("--cc", metavar="COMPILER", help="C compiler (default: $CC or cc)")
     parser.add_argument("--satellite", metavar="FILE.toml", help="satellite description (default: ATS-D)")
-    parser.add_argument("--modes", type=int, default=10, metavar="N", help="flexible modes kept (default 10)")
-    parser.add_argument("--zeta", type=float, default=1e-3, metavar="Z",
-                        help="default damping ratio of every flexible mode, [0, 1) (tunable; default 0.001)")
+    parser.add_argument("--modes", type=_number(int), metavar="N",
+                        help=f"flexible modes kept, 1 .. {MAX_MODES} (default {DEFAULT_MODES})")
+    parser.add_argument("--zeta", type=_number(float), metavar="Z",
+                        help=f"default damping ratio of every flexible mode, [0, 1) (tunable; default "
+                             f"{DEFAULT_ZETA:g})")
     parser.add_argument("--station", type=_station, action="append", default=[],
                         metavar="NAME:QUANTITY:POSITION[:BOOM]",
-                        help="extra output: QUANTITY displacement (POSITION u from the centre of mass, m) or "
-                             "bending_moment (POSITION z from the root of BOOM 1 or 2, m); repeatable")
-    parser.add_argument("--nominal-input", type=float, default=NOMINAL_INPUT, metavar="U",
+                        help="extra output: QUANTITY displacement (POSITION u from the centre of mass, m, in "
+                             "[-(R + L0), R + L0]) or bending_moment (POSITION z from the root of BOOM 1 or 2, m, "
+                             f"in [0, L0]); NAME unique, letters, digits and '_'; repeatable, at most "
+                             f"{MAX_STATIONS}")
+    parser.add_argument("--nominal-input", type=_number(float), metavar="U",
                         help="input magnitude (N, N m) behind the states' nominal values, which importers use "
                              f"for absolute tolerances in Model Exchange (default {NOMINAL_INPUT:g})")
-    parser.add_argument("--name", default=MODEL_IDENTIFIER,
+    parser.add_argument("--name",
                         help=f"modelIdentifier and file stem, must contain 'native' (default {MODEL_IDENTIFIER})")
     return parser
 
 
-def run(args):
-    """Build from parsed `args`; print the path; return the exit status."""
+def load_satellite(path, label="--satellite"):
+    """`Satellite.from_toml(path)`, every failure a one-line `ValueError` naming `label` and the file."""
     from statespace import Satellite
+    where = f"{label} {str(path)!r}"
+    file = Path(path)
+    if not str(path).strip():
+        raise ValueError(f"{label}: the satellite file must not be an empty path")
     try:
-        satellite = Satellite.from_toml(args.satellite) if args.satellite else Satellite.ats_d()
-        path = build_native_fmu(satellite, modes=args.modes, zeta=args.zeta, out_dir=args.out,
-                                stations=args.station, name=args.name, compiler=getattr(args, "cc", None),
-                                nominal_input=args.nominal_input)
-    except (NativeBuildError, OSError, ValueError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        if not file.exists():
+            raise ValueError(f"{where}: no such file (a TOML satellite description is expected)")
+        if file.is_dir():
+            raise ValueError(f"{where}: is a folder, not a TOML satellite description")
+        if not file.is_file():      # a FIFO or a device would block or never end
+            raise ValueError(f"{where}: not a regular file (a TOML satellite description is expected)")
+    except OSError as error:
+        raise ValueError(f"{where}: {error.strerror or error}") from None
+    try:
+        return Satellite.from_toml(file)
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{where}: not UTF-8 text (byte {error.object[error.start]:#04x} at offset "
+                         f"{error.start}): a TOML file is UTF-8") from None
+    except OSError as error:
+        raise ValueError(f"{where}: cannot be read ({error.strerror or error})") from None
+    except (ValueError, TypeError, ArithmeticError) as error:
+        message = one_line(error)
+        if message.startswith(f"{file}: "):
+            message = message[len(f"{file}: "):]
+        raise ValueError(f"{where}: {message}") from None
+
+
+@contextlib.contextmanager
+def one_line_warnings():
+    """A context in which every Python warning is printed as one line ``warning: ...`` on stderr."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"warning: {one_line(message)} ({category.__name__})", file=sys.stderr)
+
+    with warnings.catch_warnings():          # restores showwarning on exit
+        warnings.showwarning = show
+        yield
+
+
+def run(args):
+    """Build from parsed `args`; print the path; return the exit status (errors: one line, status 1)."""
+    with one_line_warnings():
+        return _run(args)
+
+
+def _run(args):
+    try:
+        satellite = load_satellite(args.satellite) if args.satellite is not None else None
+        path = _build(satellite, DEFAULT_MODES if args.modes is None else args.modes,
+                      DEFAULT_ZETA if args.zeta is None else args.zeta, args.out, args.station,
+                      MODEL_IDENTIFIER if args.name is None else args.name, getattr(args, "cc", None),
+                      NOMINAL_INPUT if args.nominal_input is None else args.nominal_input, CLI_LABELS)
+    except (NativeBuildError, OSError, ValueError, ArithmeticError) as error:
+        print(f"error: {one_line(error)}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
     print(path)
     return 0
 

@@ -11,6 +11,10 @@
 - wrong calls, bad values and bad states give fmi2Error with a message
   naming the problem; instances are independent; FMU states round trip bit
   for bit (also serialized, also into another instance);
+- a step, an output or a derivative that would overflow (a communication
+  step of 1e200, a state past 1e308) is fmi2Error with a message, never
+  fmi2OK with NaN, and leaves the instance as it was (the smaller step that
+  follows equals an untouched instance's), also in the C host;
 - a C host with no Python runs the binary in an empty environment, and
   under valgrind 1000 instantiate/free cycles leak nothing;
 - the sources inside the FMU compile on their own (also with a function
@@ -364,8 +368,9 @@ def test_satellite_from_a_toml_file_in_us_units(tmp_path):
 
 
 def test_bad_build_options_are_one_line_errors(tmp_path):
-    for options, needle in ((["--zeta", "1.5"], "zeta = 1.5 out of range [0, 1)"),
-                            (["--modes", "-1"], "modes must be an integer >= 0")):
+    # the full table of hostile inputs: tests/test_native_cli.py
+    for options, needle in ((["--zeta", "1.5"], "--zeta = 1.5 out of range [0, 1)"),
+                            (["--modes", "-1"], "--modes must be an integer in [1, 2000]")):
         result = subprocess.run([sys.executable, "-m", "fmu.native", "--out", str(tmp_path), *options], cwd=REPO,
                                 capture_output=True, text=True, timeout=120)
         assert result.returncode == 1
@@ -405,6 +410,165 @@ def test_bad_communication_step_is_refused(open_instance, vr, step, text):
     initialize(fmu, vr)
     expect_error(fmu.doStep, 0.0, step)
     assert f"fmi2DoStep: communicationStepSize = {text} must be a finite number > 0" in logger.errors()
+
+
+@pytest.mark.parametrize("point, text", [(float("nan"), "nan"), (float("inf"), "inf"), (-float("inf"), "-inf")])
+def test_non_finite_communication_point_is_refused(open_instance, vr, point, text):
+    fmu, logger = open_instance("cs")
+    initialize(fmu, vr)
+    expect_error(fmu.doStep, point, 0.1)
+    assert f"fmi2DoStep: currentCommunicationPoint = {text} must be a finite number" in logger.errors()
+    expect_error(fmu.doStep, 0.0, 0.1)               # the error state, as for every other bad argument
+
+
+# -- overflow: refused, and the instance left as it was ----------------------------------------------
+
+LARGEST_SQUARABLE = float(np.sqrt(np.finfo(float).max))   # h above it: the rigid-body factor h^2/2 is inf
+
+
+def snapshot(fmu):
+    """The serialized FMU state (mode, time, zeta, inputs, states): equal bytes, equal instances."""
+    state = fmu.getFMUstate()
+    data = fmu.serializeFMUstate(state)
+    fmu.freeFMUstate(state)
+    return data
+
+
+def started(open_instance, vr, name):
+    """A Co-Simulation instance after one 0.1 s step under a 1 mN m torque."""
+    fmu, logger = open_instance("cs", name)
+    initialize(fmu, vr)
+    fmu.setReal([vr["torque"]], [1e-3])
+    fmu.doStep(0.0, 0.1)
+    return fmu, logger
+
+
+@pytest.mark.parametrize("step, text", [(1e200, "1e+200"), (1.5e154, "1.5e+154"),
+                                        (np.finfo(float).max, "1.7976931348623157e+308")])
+def test_a_step_too_large_for_the_zero_order_hold_is_refused_and_changes_nothing(open_instance, vr, step, text):
+    # before: fmi2DoStep(0, 1e200) returned fmi2OK with NaN outputs, and every later step too
+    assert step > LARGEST_SQUARABLE
+    outputs = [vr[n] for n in OUTPUT_NAMES]
+    fmu, logger = started(open_instance, vr, "refused")
+    before, y_before = snapshot(fmu), fmu.getReal(outputs)
+    expect_error(fmu.doStep, 0.1, step)
+    (message,) = logger.errors()
+    assert message.startswith(f"fmi2DoStep: communicationStepSize = {text} is too large: ")
+    assert "the exact zero-order hold of the mode of q_translation, dq_translation (w = 0 rad/s) is not finite " \
+           "(overflow)" in message
+    assert "the instance is unchanged" in message
+    assert snapshot(fmu) == before and fmu.getReal(outputs) == y_before
+    assert fmu.getRealStatus(fmpy.fmi2.fmi2LastSuccessfulTime) == 0.1
+    # not the error state: the importer retries with a smaller step, and gets what an untouched instance gets
+    fmu.doStep(0.1, 0.1)
+    untouched, _ = started(open_instance, vr, "untouched")
+    untouched.doStep(0.1, 0.1)
+    assert fmu.getReal(outputs) == untouched.getReal(outputs)
+    assert np.all(np.isfinite(fmu.getReal(outputs)))
+
+
+def test_the_largest_step_with_finite_factors_is_taken(open_instance, vr):
+    outputs = [vr[n] for n in OUTPUT_NAMES]
+    fmu, logger = started(open_instance, vr, "largest")
+    fmu.doStep(0.1, 0.99 * LARGEST_SQUARABLE)
+    y = np.array(fmu.getReal(outputs))
+    assert np.all(np.isfinite(y)) and logger.errors() == []
+    assert y[OUTPUT_NAMES.index("attitude")] > 1e290     # a torque held for 1.3e154 s: (h^2 / 2) b u / sqrt(I)
+
+
+def test_a_step_that_makes_a_state_overflow_is_refused_and_changes_nothing(open_instance, vr):
+    fmu, logger = started(open_instance, vr, "states")
+    fmu.setReal([vr["torque"]], [1e300])             # finite, so taken; 1e10 s of it overflows q_rotation
+    before = snapshot(fmu)
+    expect_error(fmu.doStep, 0.1, 1e10)
+    (message,) = logger.errors()
+    assert message.startswith("fmi2DoStep: the step of communicationStepSize = 10000000000 from t = 0.1 makes q_")
+    assert "= inf (overflow); step refused, the instance is unchanged (retry with a smaller step)" in message
+    assert snapshot(fmu) == before
+    fmu.doStep(0.1, 1e-3)                            # the smaller step is taken
+    assert fmu.getRealStatus(fmpy.fmi2.fmi2LastSuccessfulTime) == 0.1 + 1e-3
+
+
+def test_a_step_whose_end_time_overflows_is_refused(open_instance, vr):
+    fmu, logger = started(open_instance, vr, "time")
+    before = snapshot(fmu)
+    expect_error(fmu.doStep, 1e308, 1e308)
+    assert "fmi2DoStep: currentCommunicationPoint + communicationStepSize = 1e+308 + 1e+308 is not finite " \
+           "(overflow); step refused, the instance is unchanged" in logger.errors()
+    assert snapshot(fmu) == before
+
+
+def test_simulate_fmu_with_a_step_of_1e200_raises_instead_of_returning_nan(ats_d_fmu):
+    with pytest.raises(FMICallException) as caught:
+        simulate_fmu(str(ats_d_fmu), fmi_type="CoSimulation", start_values={"torque": 1e-3}, stop_time=2e200,
+                     output_interval=1e200)
+    assert caught.value.status == FMI_ERROR
+
+
+def test_an_output_that_overflows_is_refused_at_read(open_instance, vr, ats_d_plant):
+    # finite states, each taken, whose sum through tip_deflection_1's gains (sum |c| = 7.3) exceeds 1.8e308
+    c = np.asarray(ats_d_plant.C)[OUTPUT_NAMES.index("tip_deflection_1")]
+    assert np.sum(np.abs(c)) > np.finfo(float).max / 1e308
+    fmu, logger = open_instance("cs")
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr[s] for s in ats_d_plant.state_labels], list(1e308 * np.sign(c)))
+    before = snapshot(fmu)
+    expect_error(fmu.getReal, [vr["tip_deflection_1"]])
+    assert "fmi2GetReal: tip_deflection_1 = inf is not finite (overflow: the states are too large for its gains); " \
+           "the instance is unchanged" in logger.errors()
+    assert snapshot(fmu) == before
+    fmu.setReal([vr[s] for s in ats_d_plant.state_labels], [0.0] * 24)
+    fmu.exitInitializationMode()                     # not the error state
+    assert fmu.getReal([vr["tip_deflection_1"]]) == [0.0]
+
+
+@pytest.mark.parametrize("time, text", [(float("nan"), "nan"), (float("inf"), "inf"), (-float("inf"), "-inf")])
+def test_model_exchange_non_finite_time_is_refused(open_instance, vr, time, text):
+    fmu, logger = open_instance("me")
+    initialize(fmu, vr)
+    fmu.setTime(0.5)
+    expect_error(fmu.setTime, time)
+    assert f"fmi2SetTime: time = {text} must be a finite number" in logger.errors()
+    state = fmu.getFMUstate()
+    assert fmu.serializeFMUstate(state)[-8 * (2 + 3 + 24):][:8] == np.array([0.5]).tobytes(), "time not kept"
+    fmu.freeFMUstate(state)
+
+
+@pytest.mark.parametrize("value, text", [(float("inf"), "inf"), (-float("inf"), "-inf"), (float("nan"), "nan")])
+def test_model_exchange_non_finite_states_are_refused_and_not_taken(open_instance, vr, value, text):
+    fmu, logger = open_instance("me")
+    initialize(fmu, vr)
+    fmu.enterContinuousTimeMode()
+    x = np.linspace(1e-5, 3e-4, 24)
+    fmu.setContinuousStates(real_array(x), 24)
+    bad = x * 2
+    bad[5] = value
+    expect_error(fmu.setContinuousStates, real_array(bad), 24)
+    assert f"fmi2SetContinuousStates: x[5] (dq_1) = {text} must be a finite number (states not taken)" \
+        in logger.errors()
+    assert me_vector(fmu.getContinuousStates).tobytes() == x.tobytes()
+
+
+def test_model_exchange_derivatives_that_overflow_are_refused(open_instance, vr, ats_d_plant):
+    fmu, logger = open_instance("me")
+    initialize(fmu, vr)
+    fmu.enterContinuousTimeMode()
+    fmu.setContinuousStates(real_array(np.full(24, 1e308)), 24)   # finite: taken; w^2 q overflows
+    with np.errstate(over="ignore"):
+        expected = np.asarray(ats_d_plant.A) @ np.full(24, 1e308)
+    first = int(np.flatnonzero(~np.isfinite(expected))[0])
+    expect_error(fmu.getDerivatives, real_array(np.zeros(24)), 24)
+    label = ats_d_plant.state_labels[first]
+    assert f"fmi2GetDerivatives: der({label}) = -inf is not finite (overflow: the states or inputs are too " \
+           f"large); the instance is unchanged" in logger.errors()
+    expect_error(fmu.getReal, [vr[f"der({label})"]])
+    assert f"fmi2GetReal: der({label}) = -inf is not finite (overflow: the states or inputs are too large); " \
+           f"the instance is unchanged" in logger.errors()
+    x = np.linspace(-1e-4, 2e-4, 24)
+    fmu.setContinuousStates(real_array(x), 24)       # not the error state: the solver goes on
+    np.testing.assert_allclose(me_vector(fmu.getDerivatives), np.asarray(ats_d_plant.A) @ x, rtol=1e-13,
+                               atol=1e-22)
 
 
 def test_calls_in_the_wrong_state_are_refused(open_instance, vr):
@@ -685,11 +849,21 @@ def test_c_host_instantiate_free_cycles(host, library, description):
     assert "cycles 1000 errors_logged 6000" in result.stdout
 
 
+def test_c_host_overflow_is_refused_and_changes_nothing(host, library, description):
+    """host.c's `overflow`: 1e200 and 1e308 + 1e308 steps, a step whose states overflow, NaN and inf
+    communication points, NaN and -inf times, an inf state, derivatives that overflow: each fmi2Error with one
+    message; after an overflow the instance is unchanged and the smaller step equals an untouched instance's."""
+    result = subprocess.run([str(host), "overflow", library, description.guid, "24"], env={},
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert "overflow refused 9 errors_logged 9" in result.stdout
+
+
 VALGRIND = shutil.which("valgrind")
 
 
 @pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
-@pytest.mark.parametrize("command", [["cycles", "1000", "24"], ["run", "1000", "0.1", "0.001"]])
+@pytest.mark.parametrize("command", [["cycles", "1000", "24"], ["run", "1000", "0.1", "0.001"], ["overflow", "24"]])
 def test_valgrind_reports_no_leak_and_no_invalid_access(host, library, description, command):
     args = [VALGRIND, "--leak-check=full", "--show-leak-kinds=all", "--error-exitcode=99",
             "--errors-for-leak-kinds=definite,indirect", str(host), command[0], library, description.guid,

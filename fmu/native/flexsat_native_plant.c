@@ -17,7 +17,7 @@
  *
  * Everything that depends on the satellite (modal data, value references,
  * variable names, GUID) comes from the generated header modal_data.h; this
- * file is the same for every FMU.  Plain C99 (stdlib, string, math, stdio,
+ * file is the same for every FMU.  Plain C99 (stdlib, string, math, float, stdio,
  * stdarg), no global or static mutable data: every instance owns its data,
  * allocated with the importer's allocateMemory/freeMemory.
  *
@@ -28,6 +28,16 @@
  * only fmi2Get*, FMU state functions, fmi2Reset and fmi2FreeInstance are
  * then allowed; fmi2SetFMUstate restores a saved state).  A value refused
  * by fmi2SetReal is not taken.
+ *
+ * Overflow: no call answers fmi2OK with a non-finite number.  A step whose
+ * exact zero-order-hold factors are not finite (a communication step too
+ * large for a mode: the rigid-body factor h^2/2 overflows past 1.3e154 s),
+ * a step after which a state or the time would not be finite, and a read of
+ * an output or a derivative that is not finite (states too large for the
+ * output or derivative gains) are refused with fmi2Error and a logged
+ * message, and leave the instance exactly as it was before the call: its
+ * time, states and mode (not the error state), so that the importer can
+ * retry with a smaller step or restore an FMU state.
  *
  * Calling sequence (FMI 2.0 state machine, the masks of the Reference FMUs): instantiated ->
  * initialization mode -> event mode <-> continuous-time mode (Model Exchange) or step complete
@@ -48,6 +58,7 @@
  *     -DFMI2_FUNCTION_PREFIX=<modelIdentifier>_
  */
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -128,6 +139,7 @@ typedef struct {
     double phi[NB][4];       /* Phi_11, Phi_12, Phi_21, Phi_22 */
     double gamma_b_q[NB][NU];  /* Gamma_1 b_j */
     double gamma_b_v[NB][NU];  /* Gamma_2 b_j */
+    double x_next[NX];       /* the states after a step, taken only if all are finite */
 } Instance;
 
 /* -- logging ------------------------------------------------------------------ */
@@ -165,6 +177,18 @@ static void log_call(Instance *s, const char *format, ...) {
 static fmi2Status fail(Instance *s, const char *format, ...) {
     va_list args;
     s->d.mode = MODE_ERROR;
+    if (s->log_errors) {
+        va_start(args, format);
+        emit(s->logger, s->environment, s->name, fmi2Error, "logStatusError", format, args);
+        va_end(args);
+    }
+    return fmi2Error;
+}
+
+/* Log an error and return fmi2Error, leaving the instance as it was (no error state): a call refused
+ * because its result would overflow, which the importer can retry differently. */
+static fmi2Status refuse(Instance *s, const char *format, ...) {
+    va_list args;
     if (s->log_errors) {
         va_start(args, format);
         emit(s->logger, s->environment, s->name, fmi2Error, "logStatusError", format, args);
@@ -294,9 +318,10 @@ static double one_minus_sinc(double c) {
     return 1 - sin(c) / c;
 }
 
-/* The exact zero-order hold of every block for step h (statespace.discretization.zoh_blocks). */
-static void compute_zoh(Instance *s, double h) {
-    int j, i;
+/* The exact zero-order hold of every block for step h (statespace.discretization.zoh_blocks).
+ * Returns -1, or the first block whose factors are not finite (overflow: the cache is then invalid). */
+static int compute_zoh(Instance *s, double h) {
+    int j, i, finite;
     for (j = 0; j < NB; j++) {
         double w = flexsat_omega[j];
         double *phi = s->phi[j];
@@ -324,18 +349,26 @@ static void compute_zoh(Instance *s, double h) {
             gamma_q = one_minus_phi11 / (w * w);
             gamma_v = phi[1];
         }
+        finite = is_finite(phi[0]) && is_finite(phi[1]) && is_finite(phi[2]) && is_finite(phi[3]);
         for (i = 0; i < NU; i++) {
             s->gamma_b_q[j][i] = gamma_q * flexsat_b[j][i];
             s->gamma_b_v[j][i] = gamma_v * flexsat_b[j][i];
+            finite = finite && is_finite(s->gamma_b_q[j][i]) && is_finite(s->gamma_b_v[j][i]);
+        }
+        if (!finite) {
+            s->cache_valid = 0;
+            return j;
         }
     }
     s->cache_valid = 1;
     s->cache_h = h;
     s->cache_zeta = s->d.zeta;
+    return -1;
 }
 
-static void step(Instance *s) {
-    int j, i;
+/* One step of every block into x_next; returns -1, or the first state of x_next that is not finite. */
+static int advance(Instance *s) {
+    int j, i, k, finite = 1;
     for (j = 0; j < NB; j++) {
         const double *phi = s->phi[j];
         double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
@@ -345,9 +378,14 @@ static void step(Instance *s) {
             q_next += s->gamma_b_q[j][i] * s->d.u[i];
             v_next += s->gamma_b_v[j][i] * s->d.u[i];
         }
-        s->d.x[2 * j] = q_next;
-        s->d.x[2 * j + 1] = v_next;
+        s->x_next[2 * j] = q_next;
+        s->x_next[2 * j + 1] = v_next;
+        finite &= (fabs(q_next) <= DBL_MAX) & (fabs(v_next) <= DBL_MAX);   /* false for inf and NaN */
     }
+    if (finite) return -1;
+    for (k = 0; k < NX; k++)
+        if (!is_finite(s->x_next[k])) return k;
+    return -1;
 }
 
 /* -- value references ---------------------------------------------------------- */
@@ -554,13 +592,15 @@ fmi2Status fmi2Reset(fmi2Component c) {
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     size_t k;
-    int index;
+    int index, kind;
+    char a[40];
     GET_INSTANCE("fmi2GetReal", MODE_READABLE)
     if (nvr == 0) return fmi2OK;
     NOT_NULL(vr, "fmi2GetReal", "vr[]")
     NOT_NULL(value, "fmi2GetReal", "value[]")
     for (k = 0; k < nvr; k++) {
-        switch (real_kind(vr[k], &index)) {
+        kind = real_kind(vr[k], &index);
+        switch (kind) {
         case VAR_ZETA: value[k] = s->d.zeta; break;
         case VAR_INPUT: value[k] = s->d.u[index]; break;
         case VAR_OUTPUT: value[k] = output(s, index); break;
@@ -571,6 +611,11 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
             return fail(s, "fmi2GetReal: vr[%u] = %u is not the value reference of a Real variable",
                         (unsigned)k, (unsigned)vr[k]);
         }
+        if (!is_finite(value[k]))     /* only a computed value can be: inputs, zeta and states are finite */
+            return refuse(s, "fmi2GetReal: %s = %s is not finite (overflow: %s); the instance is unchanged",
+                          real_name(kind, index), number(value[k], a, sizeof a),
+                          kind == VAR_OUTPUT ? "the states are too large for its gains"
+                                             : "the states or inputs are too large");
     }
     return fmi2OK;
 }
@@ -958,11 +1003,18 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
     size_t k;
+    char a[40];
     GET_TYPED_INSTANCE("fmi2GetDerivatives", fmi2ModelExchange, MODE_ME_READABLE)
     if (nx != NX) return fail(s, "fmi2GetDerivatives: nx = %u, this FMU has %u continuous states",
                               (unsigned)nx, (unsigned)NX);
     NOT_NULL(derivatives, "fmi2GetDerivatives", "derivatives[]")
-    for (k = 0; k < nx; k++) derivatives[k] = derivative(s, (int)k);
+    for (k = 0; k < nx; k++) {
+        derivatives[k] = derivative(s, (int)k);
+        if (!is_finite(derivatives[k]))
+            return refuse(s, "fmi2GetDerivatives: %s = %s is not finite (overflow: the states or inputs are "
+                             "too large); the instance is unchanged", flexsat_derivative_names[k],
+                          number(derivatives[k], a, sizeof a));
+    }
     return fmi2OK;
 }
 
@@ -1015,19 +1067,39 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    char a[40];
+    char a[40], b[40], w[40];
+    double h = communicationStepSize, end;
+    int j, k;
     GET_TYPED_INSTANCE("fmi2DoStep", fmi2CoSimulation, MODE_STEP_COMPLETE)
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!(is_finite(communicationStepSize) && communicationStepSize > 0))
-        return fail(s, "fmi2DoStep: communicationStepSize = %s must be a finite number > 0",
-                    number(communicationStepSize, a, sizeof a));
+    if (!(is_finite(h) && h > 0))
+        return fail(s, "fmi2DoStep: communicationStepSize = %s must be a finite number > 0", number(h, a, sizeof a));
     if (!is_finite(currentCommunicationPoint))
         return fail(s, "fmi2DoStep: currentCommunicationPoint = %s must be a finite number",
                     number(currentCommunicationPoint, a, sizeof a));
-    if (!s->cache_valid || s->cache_h != communicationStepSize || s->cache_zeta != s->d.zeta)
-        compute_zoh(s, communicationStepSize);
-    step(s);
-    s->d.time = currentCommunicationPoint + communicationStepSize;
+    /* overflow: refused before anything changes, the instance stays as it was (see the top of this file) */
+    end = currentCommunicationPoint + h;
+    if (!is_finite(end))
+        return refuse(s, "fmi2DoStep: currentCommunicationPoint + communicationStepSize = %s + %s is not finite "
+                         "(overflow); step refused, the instance is unchanged",
+                      number(currentCommunicationPoint, a, sizeof a), number(h, b, sizeof b));
+    if (!s->cache_valid || s->cache_h != h || s->cache_zeta != s->d.zeta) {
+        j = compute_zoh(s, h);
+        if (j >= 0)
+            return refuse(s, "fmi2DoStep: communicationStepSize = %s is too large: the exact zero-order hold of "
+                             "the mode of %s, %s (w = %s rad/s) is not finite (overflow); step refused, the "
+                             "instance is unchanged (retry with a smaller step)", number(h, a, sizeof a),
+                          flexsat_state_names[2 * j], flexsat_state_names[2 * j + 1],
+                          number(flexsat_omega[j], w, sizeof w));
+    }
+    k = advance(s);
+    if (k >= 0)
+        return refuse(s, "fmi2DoStep: the step of communicationStepSize = %s from t = %s makes %s = %s (overflow); "
+                         "step refused, the instance is unchanged (retry with a smaller step)",
+                      number(h, a, sizeof a), number(currentCommunicationPoint, b, sizeof b),
+                      flexsat_state_names[k], number(s->x_next[k], w, sizeof w));
+    memcpy(s->d.x, s->x_next, sizeof s->d.x);
+    s->d.time = end;
     return fmi2OK;
 }
 

@@ -5,6 +5,8 @@
  *   host cycles LIBRARY GUID CYCLES NX        instantiate/use/free cycles (Co-Simulation and Model
  *                                             Exchange with NX states, FMU states, the error paths)
  *   host bench  LIBRARY GUID STEPS DT         time per fmi2DoStep, and per set + doStep + get
+ *   host overflow LIBRARY GUID NX             overflowing steps and reads, non-finite arguments: each
+ *                                             refused with fmi2Error, the instance left as it was
  *
  * LIBRARY is binaries/<platform>/<modelIdentifier>.so of the extracted FMU, GUID the guid of
  * its modelDescription.xml.  The value references are the fixed layout of fmu/native.py:
@@ -19,6 +21,7 @@
  *   python_in_process 0|1      (Linux: is any libpython mapped into this process?)
  *   y K T Y0 Y1 ... Y6         (run: outputs after step K, at time T)
  *   cycles N errors_logged E   (cycles; every cycle provokes errors on purpose: E = 6 N)
+ *   overflow refused R errors_logged E  (overflow: R calls refused as expected, one message each: E = R)
  *   bench ...                  (bench)
  *
  * Compile: cc -std=c99 -O2 -o host host.c -ldl
@@ -294,6 +297,107 @@ static double now(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+#define EXPECT_REFUSED(call)                                               \
+    do {                                                                   \
+        EXPECT_ERROR(call);                                                \
+        refused++;                                                         \
+    } while (0)
+
+static void same_outputs(Api *api, fmi2Component c, const double expected[N_OUTPUTS], int line) {
+    fmi2ValueReference vr_out[N_OUTPUTS];
+    double y[N_OUTPUTS];
+    int i;
+    for (i = 0; i < N_OUTPUTS; i++) vr_out[i] = VR_OUTPUT0 + (fmi2ValueReference)i;
+    CHECK(api->get_real(c, vr_out, N_OUTPUTS, y));
+    if (memcmp(y, expected, sizeof y) != 0) {
+        fprintf(stderr, "line %d: the outputs changed in a refused call\n", line);
+        exit(6);
+    }
+}
+
+/* Steps and reads that would overflow, and non-finite arguments: fmi2Error every time.  An overflow
+ * leaves the instance as it was (same outputs, and the next call with a smaller step succeeds and
+ * equals the same step in an untouched instance); a non-finite argument puts it in the error state,
+ * from which fmi2SetFMUstate recovers. */
+static int overflow(Api *api, const char *guid, const fmi2CallbackFunctions *callbacks, int nx) {
+    const fmi2ValueReference vr_in[3] = {VR_TORQUE, VR_FORCE, VR_THRUSTER};
+    fmi2ValueReference vr_out[N_OUTPUTS];
+    double u[3] = {1e-3, -2e-4, 5e-4}, huge_u[3] = {1e300, 0.0, 0.0}, y[N_OUTPUTS], y_reference[N_OUTPUTS];
+    double x[256], x_again[256], dx[256];
+    fmi2FMUstate state = NULL;
+    fmi2Component c, reference, me;
+    int i, refused = 0;
+    if (nx <= 0 || nx > 256) {
+        fprintf(stderr, "NX must be in 1 .. 256\n");
+        return 2;
+    }
+    quiet = 1;
+    for (i = 0; i < N_OUTPUTS; i++) vr_out[i] = VR_OUTPUT0 + (fmi2ValueReference)i;
+    c = start_cs(api, guid, callbacks, "host_overflow", 1e-3, 0);
+    reference = start_cs(api, guid, callbacks, "host_reference", 1e-3, 0);
+    CHECK(api->set_real(c, vr_in, 3, u));
+    CHECK(api->set_real(reference, vr_in, 3, u));
+    CHECK(api->do_step(c, 0.0, 0.1, fmi2True));
+    CHECK(api->do_step(reference, 0.0, 0.1, fmi2True));
+    CHECK(api->get_real(c, vr_out, N_OUTPUTS, y));
+    EXPECT_REFUSED(api->do_step(c, 0.1, 1e200, fmi2True));       /* zero-order-hold factors overflow */
+    same_outputs(api, c, y, __LINE__);
+    EXPECT_REFUSED(api->do_step(c, 1e308, 1e308, fmi2True));     /* the time overflows */
+    same_outputs(api, c, y, __LINE__);
+    CHECK(api->set_real(c, vr_in, 3, huge_u));
+    EXPECT_REFUSED(api->do_step(c, 0.1, 1e10, fmi2True));        /* finite factors, the states overflow */
+    same_outputs(api, c, y, __LINE__);
+    CHECK(api->set_real(c, vr_in, 3, u));
+    CHECK(api->do_step(c, 0.1, 0.1, fmi2True));                 /* the retry with a smaller step */
+    CHECK(api->do_step(reference, 0.1, 0.1, fmi2True));
+    CHECK(api->get_real(reference, vr_out, N_OUTPUTS, y_reference));
+    same_outputs(api, c, y_reference, __LINE__);
+    CHECK(api->get_state(c, &state));
+    EXPECT_REFUSED(api->do_step(c, NAN, 0.1, fmi2True));         /* non-finite: the error state */
+    EXPECT_REFUSED(api->do_step(c, 0.2, INFINITY, fmi2True));
+    CHECK(api->set_state(c, state));                             /* recover */
+    CHECK(api->do_step(c, 0.2, 0.1, fmi2True));
+    CHECK(api->do_step(reference, 0.2, 0.1, fmi2True));
+    CHECK(api->get_real(reference, vr_out, N_OUTPUTS, y_reference));
+    same_outputs(api, c, y_reference, __LINE__);
+    CHECK(api->free_state(c, &state));
+    api->free_instance(c);
+    api->free_instance(reference);
+
+    me = api->instantiate("host_overflow_me", fmi2ModelExchange, guid, "", callbacks, fmi2False, fmi2False);
+    if (!me) exit(4);
+    CHECK(api->setup_experiment(me, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    CHECK(api->enter_initialization(me));
+    CHECK(api->set_real(me, vr_in, 3, u));
+    CHECK(api->exit_initialization(me));
+    CHECK(api->enter_continuous(me));
+    for (i = 0; i < nx; i++) x[i] = 1e-4 * (i + 1);
+    CHECK(api->set_states(me, x, (size_t)nx));
+    CHECK(api->get_state(me, &state));
+    EXPECT_REFUSED(api->set_time(me, NAN));                     /* non-finite: the error state */
+    CHECK(api->set_state(me, state));
+    EXPECT_REFUSED(api->set_time(me, -INFINITY));
+    CHECK(api->set_state(me, state));
+    x_again[0] = INFINITY;
+    for (i = 1; i < nx; i++) x_again[i] = 0.0;
+    EXPECT_REFUSED(api->set_states(me, x_again, (size_t)nx));   /* not taken */
+    CHECK(api->set_state(me, state));
+    CHECK(api->get_states(me, x_again, (size_t)nx));
+    if (memcmp(x, x_again, (size_t)nx * sizeof x[0]) != 0) {
+        fprintf(stderr, "the states changed in a refused fmi2SetContinuousStates\n");
+        exit(6);
+    }
+    for (i = 0; i < nx; i++) x_again[i] = 1e308;
+    CHECK(api->set_states(me, x_again, (size_t)nx));             /* finite: taken ... */
+    EXPECT_REFUSED(api->get_derivatives(me, dx, (size_t)nx));   /* ... but -w^2 q overflows */
+    CHECK(api->set_states(me, x, (size_t)nx));                   /* no error state: goes on */
+    CHECK(api->get_derivatives(me, dx, (size_t)nx));
+    CHECK(api->free_state(me, &state));
+    api->free_instance(me);
+    printf("overflow refused %d errors_logged %d\n", refused, errors_logged);
+    return 0;
+}
+
 static int bench(Api *api, const char *guid, const fmi2CallbackFunctions *callbacks, long steps, double dt) {
     const fmi2ValueReference vr_in[3] = {VR_TORQUE, VR_FORCE, VR_THRUSTER};
     fmi2ValueReference vr_out[N_OUTPUTS];
@@ -337,7 +441,8 @@ int main(int argc, char **argv) {
     callbacks.allocateMemory = calloc;
     callbacks.freeMemory = free;
     if (argc < 4) {
-        fprintf(stderr, "usage: host run LIB GUID STEPS DT ZETA | cycles LIB GUID N NX | bench LIB GUID STEPS DT\n");
+        fprintf(stderr, "usage: host run LIB GUID STEPS DT ZETA | cycles LIB GUID N NX | bench LIB GUID STEPS DT "
+                "| overflow LIB GUID NX\n");
         return 2;
     }
     load(&api, argv[2]);
@@ -348,6 +453,8 @@ int main(int argc, char **argv) {
         status = cycles(&api, argv[3], &callbacks, atol(argv[4]), atoi(argv[5]));
     else if (strcmp(argv[1], "bench") == 0 && argc == 6)
         status = bench(&api, argv[3], &callbacks, atol(argv[4]), atof(argv[5]));
+    else if (strcmp(argv[1], "overflow") == 0 && argc == 5)
+        status = overflow(&api, argv[3], &callbacks, atoi(argv[4]));
     else
         fprintf(stderr, "bad arguments\n");
     dlclose(api.handle);
