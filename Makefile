@@ -1,11 +1,18 @@
 # Two commands do all the set-up: `make demo` runs the main job (the ATS-D
 # microthruster scenario, figures in out/ats_d_thruster), `make test`
 # runs the tests.  Each creates (or reuses) the virtual environment .venv.
+#
+# `make test` runs the whole suite, then the pythonfmu FMU tests again under
+# PYTHONMALLOC=debug (`make test-fmu-debug`): the FMUs run Python inside a C
+# binary whose reference counting the slaves compensate, and the debug
+# allocator turns a use of freed memory into a deterministic crash (exit
+# status 139) instead of silent corruption.
 PYTHON ?= python3.11
 VENV := .venv
 STAMP := $(VENV)/.installed
+FMU_TESTS := tests/test_fmu.py $(sort $(wildcard tests/test_fmu_*.py))
 
-.PHONY: demo test test-fast bench clean
+.PHONY: demo test test-fast test-fmu-debug bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
@@ -18,6 +25,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(VENV)/bin/python -m pytest
+	$(MAKE) --no-print-directory test-fmu-debug
+
+test-fmu-debug: $(STAMP)
+	PYTHONMALLOC=debug $(VENV)/bin/python -m pytest $(FMU_TESTS)
 
 test-fast: $(STAMP)
 	$(VENV)/bin/python -m pytest -m "not slow"

@@ -37,9 +37,19 @@ or ``cc``), which loads the unmodified pythonfmu binary shipped beside it
 call during which the slave logged an error.  The shim is built for the
 build machine's platform only; other platforms' pythonfmu binaries are left
 out, so an FMU never claims a platform whose status semantics differ.
+
+pythonfmu version: the slaves compensate for the reference counting of
+pythonfmu 0.7.0's binary (see fmu/slaves/flexsat_plant.py), which every FMU
+carries; the build refuses any other version (`SUPPORTED_PYTHONFMU`).
+
+Writing: every FMU is built in a private staging folder and moved into
+``out`` in one `os.replace` of a file with a unique temporary name in the
+same folder, removed if anything fails.  So an FMU in ``out`` is always
+complete, and two builds into the same folder at once do not collide
+(each file is the complete result of one of them).
 """
 
-__all__ = ["build_fmus", "FMUS", "source_tag"]
+__all__ = ["build_fmus", "FMUS", "source_tag", "SUPPORTED_PYTHONFMU"]
 
 import ast
 import hashlib
@@ -67,6 +77,9 @@ FMUS = {
 }
 
 REQUIREMENTS = "numpy>=1.26\nscipy>=1.11\ncontrol>=0.10.1\n"
+
+#: the pythonfmu whose binary the slaves' reference-count compensation is written for
+SUPPORTED_PYTHONFMU = "0.7.0"
 
 
 class BuildError(RuntimeError):
@@ -177,22 +190,39 @@ def _stage(staging, stem, tag):
     return slave, files
 
 
-def _install_shim(fmu_path, model_identifier, shim):
-    """Rewrite `fmu_path`: the shim becomes the binary, pythonfmu's binary moves beside it."""
+def _temporary_beside(path):
+    """A new empty file with a unique name in the folder of `path` (for an atomic os.replace onto it)."""
+    handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(handle)
+    return Path(name)
+
+
+def _install_shim(built, dest, model_identifier, shim):
+    """Write `dest` from the FMU `built`: the shim becomes the binary, pythonfmu's binary moves beside it.
+
+    Written to a unique temporary file beside `dest`, then moved onto it in
+    one step; the temporary file is removed if anything fails.
+    """
     platform, extension = _platform()
     binary = f"binaries/{platform}/{model_identifier}.{extension}"
-    rewritten = fmu_path.with_suffix(".tmp")
-    with zipfile.ZipFile(fmu_path) as source, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as target:
-        names = source.namelist()
-        if binary not in names:
-            raise BuildError(f"pythonfmu wrote no {binary} into {fmu_path.name} (platform {platform})")
-        for item in source.infolist():
-            if item.filename.startswith("binaries/"):
-                continue
-            target.writestr(item, source.read(item.filename))
-        target.writestr(f"binaries/{platform}/{INNER_LIBRARY}.{extension}", source.read(binary))
-        target.write(shim, binary)
-    os.replace(rewritten, fmu_path)
+    rewritten = _temporary_beside(dest)
+    try:
+        with zipfile.ZipFile(built) as source, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as target:
+            names = source.namelist()
+            if binary not in names:
+                raise BuildError(f"pythonfmu wrote no {binary} into {built.name} (platform {platform})")
+            for item in source.infolist():
+                if item.filename.startswith("binaries/"):
+                    continue
+                target.writestr(item, source.read(item.filename))
+            target.writestr(f"binaries/{platform}/{INNER_LIBRARY}.{extension}", source.read(binary))
+            target.write(shim, binary)
+        os.chmod(rewritten, 0o644)
+        os.replace(rewritten, dest)
+    except BaseException:
+        rewritten.unlink(missing_ok=True)
+        raise
+    return dest
 
 
 def _pythonfmu_usable():
@@ -241,6 +271,11 @@ def build_fmus(out, compiler=None):
     """
     if not _pythonfmu_usable():
         return _build_in_subprocess(out, compiler)
+    import pythonfmu
+    if pythonfmu.__version__ != SUPPORTED_PYTHONFMU:
+        raise BuildError(f"pythonfmu {pythonfmu.__version__} is installed; the FMUs are written for pythonfmu "
+                         f"{SUPPORTED_PYTHONFMU}, whose binary they carry and whose reference counting the "
+                         f"slaves compensate: pip install pythonfmu=={SUPPORTED_PYTHONFMU}")
     from pythonfmu.builder import FmuBuilder
 
     out = Path(out)
@@ -256,15 +291,11 @@ def build_fmus(out, compiler=None):
             for stem, (_, model_identifier, _, variable_step) in FMUS.items():
                 tag = f"{stem.partition('_')[2]}_{digest}"
                 slave, files = _stage(staging, stem, tag)
-                dest = out / f"{stem}.fmu"
-                if dest.exists():
-                    dest.unlink()
-                path = FmuBuilder.build_FMU(
-                    slave, dest=dest, project_files=files,
+                built = FmuBuilder.build_FMU(
+                    slave, dest=staging / f"{stem}.fmu", project_files=files,
                     canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                     canHandleVariableCommunicationStepSize=variable_step)
-                _install_shim(Path(path), model_identifier, shim)
-                written[stem] = Path(path)
+                written[stem] = _install_shim(Path(built), out / f"{stem}.fmu", model_identifier, shim)
     finally:
         # the builder imports the staged modules and leaves their folder on sys.path
         sys.path[:] = saved_path

@@ -46,6 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from controllers.closed_loop import SimulationResult
+from statespace.limits import MAX_SIMULATION_STEPS
+from statespace.validation import count_at_least
 
 #: FMU roles -> file names written by ``python -m fmu build``
 FMUS = {"plant": "flexsat_plant.fmu", "controller": "flexsat_controller.fmu", "thruster": "flexsat_thruster.fmu"}
@@ -520,11 +522,14 @@ def python_control_loop(spec, steps, start_time=0.0):
                           name="controller")
     closed = control.interconnect([g, feedback], inplist=["thruster", "force"], outlist=list(SIGNALS[:-1]),
                                   name="closed_loop")
-    time = start_time + np.arange(int(steps)) * spec.dt
+    steps = count_at_least("steps", steps, 1, "fixed steps of the run", maximum=MAX_SIMULATION_STEPS)
+    # python-control infers the sample time from T, so it needs two samples; the loop is causal,
+    # so the first sample of a two-step run is the one-step run
+    time = start_time + np.arange(max(steps, 2)) * spec.dt
     thrust = TriangularIntensity(spec.peak, spec.rise_time, spec.period).value(time)
     response = control.forced_response(closed, T=time - start_time, U=np.vstack([thrust, np.zeros_like(thrust)]))
     data = np.column_stack([np.asarray(response.outputs).reshape(len(SIGNALS) - 1, -1).T, thrust])
-    return _result(time, data)
+    return _result(time[:steps], data[:steps])
 
 
 def relative_difference(a, b, names=SIGNALS):

@@ -425,7 +425,8 @@ def test_instantiate_free_cycles_leave_memory_flat(loaded):
     end = _rss_mb()
     first, last = middle - start, end - middle
     print(f"RSS growth: first 100 cycles {first:.2f} MB, last 100 {last:.2f} MB")
-    # measured: about 0.1-0.3 MB per 100 cycles (pythonfmu 0.7.0 leaks ~1 kB per fmi2Instantiate)
+    # RSS through fmpy (which loads the library for every instance): pythonfmu 0.7.0's leaks are
+    # compensated by the slaves; tests/test_fmu_robustness.py measures both heaps per cycle exactly
     assert end - start < 5, (start, middle, end)
     assert last < 2, (first, last)
     paths = [p for p in sys.path if p.startswith(str(loaded["plant"].unzip_directory))]
@@ -540,7 +541,6 @@ def test_thruster_steps_one_sample(loaded):
     ("plant", {"n_modes": 0}, "n_modes"),
     ("plant", {"zeta": 1.0}, "zeta"),
     ("plant", {"zeta": -0.1}, "zeta"),
-    ("plant", {"boom_bending_stiffness": float("nan")}, "boom_bending_stiffness"),
     ("controller", {"dt": 0.0}, "dt"),
     ("controller", {"bandwidth": -1.0}, "bandwidth"),
     ("thruster", {"rise_time": 100.0, "period": 50.0}, "rise_time"),
@@ -549,10 +549,8 @@ def test_thruster_steps_one_sample(loaded):
     ("thruster", {"max_torque": 0.0}, "max_torque"),
     ("thruster", {"max_torque": -1e-4}, "max_torque"),
     ("thruster", {"pwpf_gain": 0.0}, "pwpf_gain"),
-    ("thruster", {"pwpf_time_constant": float("inf")}, "pwpf_time_constant"),
     ("thruster", {"pwpf_on_threshold": 0.0}, "pwpf_on_threshold"),
     ("thruster", {"min_on_time": 0.2}, "min_on_time"),
-    ("thruster", {"lever_arm": float("nan")}, "lever_arm"),
     ("thruster", {"dt": 0.0}, "dt"),
     ("controller", {"noise_std": -1e-6}, "noise_std"),
     ("controller", {"seed": -1}, "seed"),
@@ -572,6 +570,22 @@ def test_bad_parameters_give_an_error_status_naming_the_parameter(loaded, role, 
         good.doStep(0.0, 0.1)
     finally:
         good.freeInstance()
+
+
+@pytest.mark.parametrize("role, name, value", [
+    ("plant", "boom_bending_stiffness", float("nan")),
+    ("thruster", "pwpf_time_constant", float("inf")),
+    ("thruster", "lever_arm", float("nan")),
+    ("controller", "inertia", -float("inf")),
+])
+def test_non_finite_parameters_are_refused_when_set(loaded, role, name, value):
+    fmu = loaded[role]
+    capture = LogCapture()
+    with pytest.raises(FMICallException) as caught:
+        instantiate(fmu, "bad", {name: value}, callbacks=capture.callbacks)
+    assert caught.value.status == FMI_ERROR and caught.value.function == "fmi2SetReal"
+    (message,) = [m for *_, m in capture.errors()]
+    assert f"{name} = {value!r}" in message and "finite" in message
 
 
 def test_misuse_gives_error_statuses_not_fatal(loaded):

@@ -18,10 +18,7 @@ the entry point in a subprocess and asserts
   `FAST_S` s catches a case that starts computing (a run of 10**5 modes
   would take hours).
 
-Cases that fail because a library function lets a raw exception through or
-gives an unclear message are in the table too, marked
-``xfail(strict=True, reason="library: ...")``, so that the marks come off
-when the library is fixed.  The output folder mechanism itself
+The output folder mechanism itself
 (`scenarios/common.py`, `OutputFolder`) is tested in-process at the end.
 """
 
@@ -75,11 +72,6 @@ def satellite_with(old, new):
     text = SATELLITE.replace(old, new)
     assert text != SATELLITE
     return text
-
-
-def library(reason):
-    """Mark a case that fails because of the library (statespace, controllers), not the scripts."""
-    return pytest.mark.xfail(strict=True, reason=f"library: {reason}")
 
 
 @pytest.fixture(scope="module")
@@ -171,10 +163,6 @@ CASES = [
     # -- accepted by the scripts, refused by the library: the previous run stays
     case("ats_d_thruster", ["--satellite", "{length_1e100}", "--modes", "2", "--model-modes", "4"],
          "boom_length"),
-    case("closed_loop_fmu", ["--hours", "2.78e-5", "--no-ssp"], "steps", marks=pytest.mark.xfail(strict=True, reason=(
-        "fmu.master (the FMU side): python_control_loop(spec, 1) warns 'invalid value in scalar divide' and lets "
-        "python-control's 'Time steps `T` must be multiples of sampling time' through; it should refuse "
-        "steps < 2 with a ValueError naming steps (or run one step, and this case goes)"))),
 ]
 
 
@@ -220,7 +208,7 @@ def test_hostile_input(entry, args, names, status, files, tmp_path):
 
     result, elapsed = run(entry, args, work)
 
-    # nothing clobbered, nothing left behind (checked first: an xfailed case still checks it up to its message)
+    # nothing clobbered, nothing left behind
     if previous is not None:
         assert snapshot(out) == previous, "the previous run's folder changed"
     for path, content in watched.items():

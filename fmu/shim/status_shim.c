@@ -22,6 +22,38 @@
  * fmi2SetDebugLogging, with its categories).  '%' in a message is doubled,
  * since the importer's logger treats the message as a format string.
  *
+ * Arguments: pythonfmu dereferences every pointer it is given and passes FMU
+ * states to Python unchecked, so a NULL array, a NULL or foreign FMU state
+ * or a NULL size pointer crashes the importer or ends in fmi2Fatal.  The
+ * shim refuses what it can check before the call reaches pythonfmu, with
+ * fmi2Error and a message naming the function and the argument: the
+ * component (NULL or not one of this library's instances), NULL arrays with
+ * nvr > 0, NULL strings in fmi2SetString, NULL output pointers, fmuType
+ * other than fmi2CoSimulation, and every FMU state that is not one this
+ * instance handed out and has not freed (each instance keeps a list of
+ * them; fmi2FreeInstance frees the ones left).  fmi2SerializeFMUstate
+ * checks `size` against the state's size (pythonfmu copies `size` bytes
+ * out of a shorter buffer), and fmi2DeSerializeFMUstate accepts only bytes
+ * that this FMU's serialization reproduces exactly (the slaves' encoding is
+ * canonical): garbage bytes are refused there, not at a later
+ * fmi2SetFMUstate.
+ *
+ * fmi2Fatal: pythonfmu returns it for any Python exception that reaches it,
+ * after it has released its Python objects without clearing its pointers
+ * (handle_py_exception -> cleanPyObject): the next call on that instance
+ * uses freed objects, and its fmi2FreeInstance releases them a second
+ * time; either crashes the process.  The fatal status concerns that one
+ * instance only (the interpreter and the other instances are intact), so
+ * the shim returns fmi2Error for it -- FMI 2.0's status for an instance
+ * that can only be freed -- logs why, and from then on answers every call
+ * on that instance except fmi2FreeInstance with fmi2Error and a message,
+ * without touching the inner instance.  fmi2FreeInstance then frees only
+ * the shim's own data.  The inner instance (a few hundred bytes of C++
+ * objects, and the FMU states it still holds) is deliberately leaked:
+ * freeing it would release its Python objects twice, and a leak is better
+ * than a crash.  Messages of status fmi2Fatal are forwarded with status
+ * fmi2Error, the status the call returns.
+ *
  * Lifetime: pythonfmu's binary cannot be unloaded (it has unique symbols),
  * so the shim pins itself too (RTLD_NODELETE) and keeps its state for the
  * process lifetime.  At process exit pythonfmu 0.7.0 releases its
@@ -37,6 +69,7 @@
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <limits.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -49,12 +82,16 @@
 #error "compile with -DINNER_LIBRARY=\"<file name of the pythonfmu binary>\""
 #endif
 
+#define SHIM_MAGIC 0x5346534du          /* "MSFS": a live instance of this library */
+#define MESSAGE_SIZE 1024
+
 /* ---------------------------------------------------------------- inner binary */
 
 static pthread_mutex_t load_lock = PTHREAD_MUTEX_INITIALIZER;
 static void *inner_handle = NULL;
 static void *self_handle = NULL;
 static void (*inner_finalize)(void) = NULL;    /* pythonfmu's finalizePythonInterpreter */
+static char model_identifier[256] = "this FMU";  /* the file name of this library, without extension */
 
 static void release_python_state(void)
 {
@@ -78,6 +115,16 @@ static struct {
 #undef DECLARE
 } inner;
 
+static void set_model_identifier(const char *library)
+{
+    const char *slash = strrchr(library, '/');
+    const char *base = slash ? slash + 1 : library;
+    size_t n = strcspn(base, ".");
+    if (n == 0 || n >= sizeof model_identifier) return;
+    memcpy(model_identifier, base, n);
+    model_identifier[n] = '\0';
+}
+
 /* Load the inner binary from this library's own folder; NULL on success, else a message (under load_lock). */
 static const char *load_inner_locked(char *message, size_t size)
 {
@@ -99,6 +146,7 @@ static const char *load_inner_locked(char *message, size_t size)
     }
     memcpy(path, info.dli_fname, folder);
     strcpy(path + folder, INNER_LIBRARY);
+    set_model_identifier(info.dli_fname);
     if (self_handle == NULL) self_handle = dlopen(info.dli_fname, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
     void *handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (handle == NULL) {
@@ -132,7 +180,9 @@ static const char *load_inner(char *message, size_t size)
 /* ---------------------------------------------------------------- instances */
 
 typedef struct {
+    unsigned magic;                         /* SHIM_MAGIC while the instance lives */
     fmi2Component inner;
+    char *name;                             /* instanceName, for the shim's own messages */
     fmi2CallbackFunctions callbacks;        /* given to the inner binary: logger = shim_logger */
     fmi2CallbackLogger user_logger;
     fmi2ComponentEnvironment user_environment;
@@ -140,6 +190,9 @@ typedef struct {
     size_t n_categories;
     char **categories;
     fmi2Status logged;                      /* worst status logged during the current call */
+    const char *broken_by;                  /* the call that got fmi2Fatal from the inner binary, or NULL */
+    fmi2FMUstate *states;                   /* FMU states handed out by this instance and not freed */
+    size_t n_states, states_capacity;
 } Shim;
 
 static void free_categories(Shim *s)
@@ -184,25 +237,138 @@ static void shim_logger(fmi2ComponentEnvironment environment, fmi2String instanc
 {
     Shim *s = (Shim *)environment;
     if (s == NULL) return;
-    if (status > s->logged && status <= fmi2Fatal) s->logged = status;
+    if (status == fmi2Fatal) status = fmi2Error;        /* see the header: fatal concerns this instance */
+    if (status > s->logged && status <= fmi2Error) s->logged = status;
     if (status >= fmi2Error || (s->logging_on && category_enabled(s, category)))
         forward_message(s, instanceName, status, category, message);
 }
 
-static fmi2Status finish(Shim *s, fmi2Status status)
+/* Log the shim's own message (status fmi2Error) for instance `s` and return fmi2Error. */
+static fmi2Status refuse(Shim *s, const char *format, ...)
 {
+    char text[MESSAGE_SIZE];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    forward_message(s, s->name, fmi2Error, "logStatusError", text);
+    return fmi2Error;
+}
+
+/* The status of a call: the worst of the inner status and the logged ones; fmi2Fatal breaks the instance. */
+static fmi2Status finish(Shim *s, const char *function, fmi2Status status)
+{
+    if (status == fmi2Fatal) {
+        s->broken_by = function;
+        return refuse(s, "%s: pythonfmu reported fmi2Fatal: it has released this instance's Python objects, "
+                      "so the instance cannot be used again; every further call on it except "
+                      "fmi2FreeInstance returns fmi2Error (other instances are not affected)", function);
+    }
     if (status >= fmi2Pending) return status;
     return s->logged > status ? s->logged : status;
 }
 
-#define SHIM(c) Shim *s = (Shim *)(c); if (s == NULL) return fmi2Error; s->logged = fmi2OK
-#define FORWARD(call) return finish(s, inner.call)
+/* The instance behind `c`, or NULL (a NULL or foreign pointer: nothing can be logged). */
+static Shim *shim_of(fmi2Component c)
+{
+    Shim *s = (Shim *)c;
+    if (s == NULL || s->magic != SHIM_MAGIC) return NULL;
+    return s;
+}
+
+#define SHIM(c, function) \
+    Shim *s = shim_of(c); \
+    if (s == NULL) return fmi2Error; \
+    s->logged = fmi2OK; \
+    if (s->broken_by != NULL) \
+        return refuse(s, "%s: refused: the instance is unusable since pythonfmu reported fmi2Fatal in %s; " \
+                      "only fmi2FreeInstance is possible", function, s->broken_by);
+#define FORWARD(function, call) return finish(s, function, inner.call)
+
+/* Refuse NULL arrays of an nvr-sized call (pythonfmu reads and writes them unchecked). */
+#define ARRAYS(function, vr, nvr, value) \
+    if ((nvr) > (size_t)INT_MAX) \
+        return refuse(s, "%s: nvr = %zu is too large: accepted range is 0 .. %d", function, (size_t)(nvr), INT_MAX); \
+    if ((nvr) > 0 && (vr) == NULL) return refuse(s, "%s: vr[] is NULL, but nvr = %zu", function, (size_t)(nvr)); \
+    if ((nvr) > 0 && (value) == NULL) \
+        return refuse(s, "%s: value[] is NULL, but nvr = %zu", function, (size_t)(nvr));
+
+#define NOT_NULL(function, pointer, what) \
+    if ((pointer) == NULL) return refuse(s, "%s: %s must not be NULL", function, what);
+
+/* -- the FMU states an instance handed out --------------------------------------------------- */
+
+static int state_known(const Shim *s, fmi2FMUstate state)
+{
+    if (state == NULL) return 0;
+    for (size_t i = 0; i < s->n_states; i++)
+        if (s->states[i] == state) return 1;
+    return 0;
+}
+
+/* Room for one more state; 0 when out of memory. */
+static int reserve_state(Shim *s)
+{
+    if (s->n_states < s->states_capacity) return 1;
+    size_t capacity = s->states_capacity ? 2 * s->states_capacity : 8;
+    fmi2FMUstate *grown = (fmi2FMUstate *)realloc(s->states, capacity * sizeof *grown);
+    if (grown == NULL) return 0;
+    s->states = grown;
+    s->states_capacity = capacity;
+    return 1;
+}
+
+static void add_state(Shim *s, fmi2FMUstate state)      /* after reserve_state */
+{
+    s->states[s->n_states++] = state;
+}
+
+/* Free a known state in the inner binary and forget it. */
+static void free_state(Shim *s, fmi2FMUstate state)
+{
+    for (size_t i = 0; i < s->n_states; i++) {
+        if (s->states[i] == state) {
+            s->states[i] = s->states[--s->n_states];
+            inner.fmi2FreeFMUstate(s->inner, &state);
+            return;
+        }
+    }
+}
+
+static fmi2Status refuse_state(Shim *s, const char *function, const char *argument, fmi2FMUstate state)
+{
+    if (state == NULL) return refuse(s, "%s: %s is NULL: it must be an FMU state of this instance", function,
+                                     argument);
+    return refuse(s, "%s: %s = %p is not an FMU state of this instance (freed, never taken, or taken by "
+                  "another instance): accepted are the states its fmi2GetFMUstate and "
+                  "fmi2DeSerializeFMUstate returned and fmi2FreeFMUstate has not freed", function, argument, state);
+}
 
 /* ---------------------------------------------------------------- FMI 2.0 API */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 
 const char *fmi2GetVersion(void) { return fmi2Version; }
+
+/* Log a failure of fmi2Instantiate (no instance yet) to the importer's logger, '%' doubled. */
+static void instantiate_error(const fmi2CallbackFunctions *functions, fmi2String instanceName,
+                              const char *format, ...)
+{
+    char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
+    size_t n = 0;
+    va_list args;
+    if (functions == NULL || functions->logger == NULL) return;
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    for (const char *p = text; *p; p++) {
+        escaped[n++] = *p;
+        if (*p == '%') escaped[n++] = '%';
+    }
+    escaped[n] = '\0';
+    functions->logger(functions->componentEnvironment, instanceName ? instanceName : "", fmi2Error,
+                      "logStatusError", escaped);
+}
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
@@ -213,13 +379,31 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     Shim *s;
 
     if (failure != NULL) {
-        if (functions != NULL && functions->logger != NULL)
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                              "%s", failure);
+        instantiate_error(functions, instanceName, "%s", failure);
+        return NULL;
+    }
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        instantiate_error(functions, instanceName, "fmi2Instantiate: instanceName must be a non-empty string");
+        return NULL;
+    }
+    if (fmuType != fmi2CoSimulation) {
+        instantiate_error(functions, instanceName, "fmi2Instantiate: fmuType = %d: %s implements "
+                          "Co-Simulation only (fmi2CoSimulation = %d)", (int)fmuType, model_identifier,
+                          (int)fmi2CoSimulation);
+        return NULL;
+    }
+    if (fmuGUID == NULL || fmuResourceLocation == NULL) {
+        instantiate_error(functions, instanceName, "fmi2Instantiate: %s must not be NULL",
+                          fmuGUID == NULL ? "fmuGUID" : "fmuResourceLocation");
         return NULL;
     }
     s = (Shim *)calloc(1, sizeof(Shim));
     if (s == NULL) return NULL;
+    s->name = strdup(instanceName);
+    if (s->name == NULL) {
+        free(s);
+        return NULL;
+    }
     if (functions != NULL) {
         s->user_logger = functions->logger;
         s->user_environment = functions->componentEnvironment;
@@ -235,35 +419,46 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                                      visible, fmi2True);
     if (s->inner == NULL || s->logged >= fmi2Error) {
         if (s->inner != NULL) inner.fmi2FreeInstance(s->inner);
+        free(s->name);
         free(s);
         return NULL;
     }
+    s->magic = SHIM_MAGIC;
     return (fmi2Component)s;
 }
 
 void fmi2FreeInstance(fmi2Component c)
 {
-    Shim *s = (Shim *)c;
+    Shim *s = shim_of(c);
     if (s == NULL) return;
-    inner.fmi2FreeInstance(s->inner);
+    if (s->broken_by == NULL) {
+        while (s->n_states > 0) free_state(s, s->states[s->n_states - 1]);
+        inner.fmi2FreeInstance(s->inner);
+    }
+    /* else: the inner instance and its states are leaked on purpose (see the header) */
+    s->magic = 0;
+    free(s->states);
     free_categories(s);
+    free(s->name);
     free(s);
 }
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[])
 {
-    SHIM(c);
+    SHIM(c, "fmi2SetDebugLogging")
+    if (nCategories > 0 && categories == NULL)
+        return refuse(s, "fmi2SetDebugLogging: categories[] is NULL, but nCategories = %zu", nCategories);
+    for (size_t i = 0; i < nCategories; i++)
+        if (categories[i] == NULL) return refuse(s, "fmi2SetDebugLogging: categories[%zu] is NULL", i);
     free_categories(s);
     s->logging_on = loggingOn;
-    if (nCategories > 0 && categories != NULL) {
+    if (nCategories > 0) {
         s->categories = (char **)calloc(nCategories, sizeof(char *));
-        if (s->categories == NULL) return fmi2Error;
+        if (s->categories == NULL) return refuse(s, "fmi2SetDebugLogging: out of memory");
         for (size_t i = 0; i < nCategories; i++) {
-            const char *name = categories[i] ? categories[i] : "";
-            s->categories[i] = (char *)malloc(strlen(name) + 1);
-            if (s->categories[i] == NULL) return fmi2Error;
-            strcpy(s->categories[i], name);
+            s->categories[i] = strdup(categories[i]);
+            if (s->categories[i] == NULL) return refuse(s, "fmi2SetDebugLogging: out of memory");
             s->n_categories = i + 1;
         }
     }
@@ -273,73 +468,210 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    SHIM(c);
-    FORWARD(fmi2SetupExperiment(s->inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime));
+    SHIM(c, "fmi2SetupExperiment")
+    FORWARD("fmi2SetupExperiment",
+            fmi2SetupExperiment(s->inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime));
 }
 
-fmi2Status fmi2EnterInitializationMode(fmi2Component c) { SHIM(c); FORWARD(fmi2EnterInitializationMode(s->inner)); }
-fmi2Status fmi2ExitInitializationMode(fmi2Component c) { SHIM(c); FORWARD(fmi2ExitInitializationMode(s->inner)); }
-fmi2Status fmi2Terminate(fmi2Component c) { SHIM(c); FORWARD(fmi2Terminate(s->inner)); }
-fmi2Status fmi2Reset(fmi2Component c) { SHIM(c); FORWARD(fmi2Reset(s->inner)); }
+fmi2Status fmi2EnterInitializationMode(fmi2Component c)
+{ SHIM(c, "fmi2EnterInitializationMode") FORWARD("fmi2EnterInitializationMode", fmi2EnterInitializationMode(s->inner)); }
+fmi2Status fmi2ExitInitializationMode(fmi2Component c)
+{ SHIM(c, "fmi2ExitInitializationMode") FORWARD("fmi2ExitInitializationMode", fmi2ExitInitializationMode(s->inner)); }
+fmi2Status fmi2Terminate(fmi2Component c) { SHIM(c, "fmi2Terminate") FORWARD("fmi2Terminate", fmi2Terminate(s->inner)); }
+fmi2Status fmi2Reset(fmi2Component c) { SHIM(c, "fmi2Reset") FORWARD("fmi2Reset", fmi2Reset(s->inner)); }
 
-fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
-{ SHIM(c); FORWARD(fmi2GetReal(s->inner, vr, nvr, value)); }
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{ SHIM(c); FORWARD(fmi2GetInteger(s->inner, vr, nvr, value)); }
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
-{ SHIM(c); FORWARD(fmi2GetBoolean(s->inner, vr, nvr, value)); }
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
-{ SHIM(c); FORWARD(fmi2GetString(s->inner, vr, nvr, value)); }
-fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
-{ SHIM(c); FORWARD(fmi2SetReal(s->inner, vr, nvr, value)); }
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
-{ SHIM(c); FORWARD(fmi2SetInteger(s->inner, vr, nvr, value)); }
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
-{ SHIM(c); FORWARD(fmi2SetBoolean(s->inner, vr, nvr, value)); }
+#define GET_SET(function, type) \
+fmi2Status function(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, type value[]) \
+{ \
+    SHIM(c, #function) \
+    ARRAYS(#function, vr, nvr, value) \
+    FORWARD(#function, function(s->inner, vr, nvr, value)); \
+}
+GET_SET(fmi2GetReal, fmi2Real)
+GET_SET(fmi2GetInteger, fmi2Integer)
+GET_SET(fmi2GetBoolean, fmi2Boolean)
+GET_SET(fmi2GetString, fmi2String)
+GET_SET(fmi2SetReal, const fmi2Real)
+GET_SET(fmi2SetInteger, const fmi2Integer)
+GET_SET(fmi2SetBoolean, const fmi2Boolean)
+#undef GET_SET
+
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
-{ SHIM(c); FORWARD(fmi2SetString(s->inner, vr, nvr, value)); }
+{
+    SHIM(c, "fmi2SetString")
+    ARRAYS("fmi2SetString", vr, nvr, value)
+    for (size_t i = 0; i < nvr; i++)
+        if (value[i] == NULL) return refuse(s, "fmi2SetString: value[%zu] is NULL (vr[%zu] = %u)", i, i, vr[i]);
+    FORWARD("fmi2SetString", fmi2SetString(s->inner, vr, nvr, value));
+}
+
+/* -- FMU states ------------------------------------------------------------------------------ */
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{ SHIM(c); FORWARD(fmi2GetFMUstate(s->inner, FMUstate)); }
+{
+    fmi2FMUstate taken = NULL, old;
+    fmi2Status status;
+    SHIM(c, "fmi2GetFMUstate")
+    NOT_NULL("fmi2GetFMUstate", FMUstate, "FMUstate (where the state is stored)")
+    old = *FMUstate;
+    if (old != NULL && !state_known(s, old))
+        return refuse(s, "fmi2GetFMUstate: *FMUstate = %p is neither NULL (a new state) nor an FMU state of "
+                      "this instance (reused)", old);
+    if (!reserve_state(s)) return refuse(s, "fmi2GetFMUstate: out of memory");
+    status = finish(s, "fmi2GetFMUstate", inner.fmi2GetFMUstate(s->inner, &taken));
+    if (s->broken_by != NULL) return status;
+    if (status >= fmi2Error || taken == NULL) {
+        if (taken != NULL) inner.fmi2FreeFMUstate(s->inner, &taken);
+        return status >= fmi2Error ? status : refuse(s, "fmi2GetFMUstate: the FMU returned no state");
+    }
+    add_state(s, taken);
+    if (old != NULL) free_state(s, old);
+    *FMUstate = taken;
+    return status;
+}
+
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
-{ SHIM(c); FORWARD(fmi2SetFMUstate(s->inner, FMUstate)); }
+{
+    SHIM(c, "fmi2SetFMUstate")
+    if (!state_known(s, FMUstate)) return refuse_state(s, "fmi2SetFMUstate", "FMUstate", FMUstate);
+    FORWARD("fmi2SetFMUstate", fmi2SetFMUstate(s->inner, FMUstate));
+}
+
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
-{ SHIM(c); FORWARD(fmi2FreeFMUstate(s->inner, FMUstate)); }
+{
+    SHIM(c, "fmi2FreeFMUstate")
+    NOT_NULL("fmi2FreeFMUstate", FMUstate, "FMUstate (the address of the state to free)")
+    if (*FMUstate == NULL) return fmi2OK;                   /* FMI 2.0: a NULL state is ignored */
+    if (!state_known(s, *FMUstate)) return refuse_state(s, "fmi2FreeFMUstate", "*FMUstate", *FMUstate);
+    free_state(s, *FMUstate);
+    *FMUstate = NULL;
+    return finish(s, "fmi2FreeFMUstate", fmi2OK);
+}
+
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
-{ SHIM(c); FORWARD(fmi2SerializedFMUstateSize(s->inner, FMUstate, size)); }
+{
+    SHIM(c, "fmi2SerializedFMUstateSize")
+    if (!state_known(s, FMUstate)) return refuse_state(s, "fmi2SerializedFMUstateSize", "FMUstate", FMUstate);
+    NOT_NULL("fmi2SerializedFMUstateSize", size, "size (where the size is stored)")
+    FORWARD("fmi2SerializedFMUstateSize", fmi2SerializedFMUstateSize(s->inner, FMUstate, size));
+}
+
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size)
-{ SHIM(c); FORWARD(fmi2SerializeFMUstate(s->inner, FMUstate, serializedState, size)); }
+{
+    size_t needed = 0;
+    fmi2Status status;
+    SHIM(c, "fmi2SerializeFMUstate")
+    if (!state_known(s, FMUstate)) return refuse_state(s, "fmi2SerializeFMUstate", "FMUstate", FMUstate);
+    NOT_NULL("fmi2SerializeFMUstate", serializedState, "serializedState[]")
+    status = finish(s, "fmi2SerializeFMUstate", inner.fmi2SerializedFMUstateSize(s->inner, FMUstate, &needed));
+    if (status >= fmi2Error) return status;
+    if (size < needed)
+        return refuse(s, "fmi2SerializeFMUstate: size = %zu bytes, but the serialized state has %zu bytes "
+                      "(fmi2SerializedFMUstateSize): accepted range is size >= %zu", size, needed, needed);
+    FORWARD("fmi2SerializeFMUstate", fmi2SerializeFMUstate(s->inner, FMUstate, serializedState, needed));
+}
+
+/* 1 if serializing `state` gives exactly the `size` bytes `data`; 0 if not; -1 if that failed (logged). */
+static int reproduces(Shim *s, fmi2FMUstate state, const fmi2Byte *data, size_t size)
+{
+    size_t n = 0;
+    fmi2Byte *copy;
+    int same;
+    if (finish(s, "fmi2DeSerializeFMUstate", inner.fmi2SerializedFMUstateSize(s->inner, state, &n)) >= fmi2Error)
+        return -1;
+    if (n != size) return 0;
+    copy = (fmi2Byte *)malloc(n ? n : 1);
+    if (copy == NULL) return -1;
+    if (finish(s, "fmi2DeSerializeFMUstate", inner.fmi2SerializeFMUstate(s->inner, state, copy, n)) >= fmi2Error) {
+        free(copy);
+        return -1;
+    }
+    same = memcmp(copy, data, n) == 0;
+    free(copy);
+    return same;
+}
+
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate)
-{ SHIM(c); FORWARD(fmi2DeSerializeFMUstate(s->inner, serializedState, size, FMUstate)); }
+{
+    fmi2FMUstate decoded = NULL, old;
+    fmi2Status status;
+    int valid;
+    SHIM(c, "fmi2DeSerializeFMUstate")
+    NOT_NULL("fmi2DeSerializeFMUstate", serializedState, "serializedState[]")
+    NOT_NULL("fmi2DeSerializeFMUstate", FMUstate, "FMUstate (where the state is stored)")
+    if (size == 0) return refuse(s, "fmi2DeSerializeFMUstate: size = 0: a serialized state is never empty");
+    old = *FMUstate;
+    if (old != NULL && !state_known(s, old))
+        return refuse(s, "fmi2DeSerializeFMUstate: *FMUstate = %p is neither NULL (a new state) nor an FMU "
+                      "state of this instance (reused)", old);
+    if (!reserve_state(s)) return refuse(s, "fmi2DeSerializeFMUstate: out of memory");
+    status = finish(s, "fmi2DeSerializeFMUstate",
+                    inner.fmi2DeSerializeFMUstate(s->inner, serializedState, size, &decoded));
+    if (s->broken_by != NULL) return status;
+    if (status >= fmi2Error || decoded == NULL) {
+        if (decoded != NULL) inner.fmi2FreeFMUstate(s->inner, &decoded);
+        return status >= fmi2Error ? status : refuse(s, "fmi2DeSerializeFMUstate: the FMU returned no state");
+    }
+    valid = reproduces(s, decoded, serializedState, size);
+    if (s->broken_by != NULL) return fmi2Error;
+    if (valid != 1) {
+        inner.fmi2FreeFMUstate(s->inner, &decoded);
+        if (valid < 0) return refuse(s, "fmi2DeSerializeFMUstate: the decoded state cannot be checked");
+        return refuse(s, "fmi2DeSerializeFMUstate: the %zu bytes of serializedState are not an FMU state "
+                      "serialized by %s: accepted are exactly the bytes fmi2SerializeFMUstate of this FMU "
+                      "wrote", size, model_identifier);
+    }
+    add_state(s, decoded);
+    if (old != NULL) free_state(s, old);
+    *FMUstate = decoded;
+    return status;
+}
+
+/* -- the rest ---------------------------------------------------------------------------------- */
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[])
-{ SHIM(c); FORWARD(fmi2GetDirectionalDerivative(s->inner, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown)); }
+{
+    SHIM(c, "fmi2GetDirectionalDerivative")
+    FORWARD("fmi2GetDirectionalDerivative",
+            fmi2GetDirectionalDerivative(s->inner, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown));
+}
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
-{ SHIM(c); FORWARD(fmi2SetRealInputDerivatives(s->inner, vr, nvr, order, value)); }
+{
+    SHIM(c, "fmi2SetRealInputDerivatives")
+    FORWARD("fmi2SetRealInputDerivatives", fmi2SetRealInputDerivatives(s->inner, vr, nvr, order, value));
+}
+
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
-{ SHIM(c); FORWARD(fmi2GetRealOutputDerivatives(s->inner, vr, nvr, order, value)); }
+{
+    SHIM(c, "fmi2GetRealOutputDerivatives")
+    FORWARD("fmi2GetRealOutputDerivatives", fmi2GetRealOutputDerivatives(s->inner, vr, nvr, order, value));
+}
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    SHIM(c);
-    FORWARD(fmi2DoStep(s->inner, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint));
+    SHIM(c, "fmi2DoStep")
+    FORWARD("fmi2DoStep",
+            fmi2DoStep(s->inner, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint));
 }
-fmi2Status fmi2CancelStep(fmi2Component c) { SHIM(c); FORWARD(fmi2CancelStep(s->inner)); }
+fmi2Status fmi2CancelStep(fmi2Component c) { SHIM(c, "fmi2CancelStep") FORWARD("fmi2CancelStep", fmi2CancelStep(s->inner)); }
 
-fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind k, fmi2Status *value)
-{ SHIM(c); FORWARD(fmi2GetStatus(s->inner, k, value)); }
-fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind k, fmi2Real *value)
-{ SHIM(c); FORWARD(fmi2GetRealStatus(s->inner, k, value)); }
-fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind k, fmi2Integer *value)
-{ SHIM(c); FORWARD(fmi2GetIntegerStatus(s->inner, k, value)); }
-fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind k, fmi2Boolean *value)
-{ SHIM(c); FORWARD(fmi2GetBooleanStatus(s->inner, k, value)); }
-fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, fmi2String *value)
-{ SHIM(c); FORWARD(fmi2GetStringStatus(s->inner, k, value)); }
+#define STATUS(function, type) \
+fmi2Status function(fmi2Component c, const fmi2StatusKind k, type *value) \
+{ \
+    SHIM(c, #function) \
+    NOT_NULL(#function, value, "value (where the status is stored)") \
+    FORWARD(#function, function(s->inner, k, value)); \
+}
+STATUS(fmi2GetStatus, fmi2Status)
+STATUS(fmi2GetRealStatus, fmi2Real)
+STATUS(fmi2GetIntegerStatus, fmi2Integer)
+STATUS(fmi2GetBooleanStatus, fmi2Boolean)
+STATUS(fmi2GetStringStatus, fmi2String)
+#undef STATUS

@@ -24,7 +24,6 @@ Gauss-Seidel master sets the attitude, reads the torque, then steps.  Each
 """
 
 import importlib
-import math
 
 import numpy as np
 from pythonfmu import Fmi2Slave
@@ -107,7 +106,7 @@ class FlexsatController(Fmi2Slave):
 
     @support.guarded()
     def exit_initialization_mode(self):
-        support.refuse_in_error(self, "exit initialization mode")
+        support.begin_exit_initialization(self)
         self._build()
         self.xc = np.zeros(self.matrices[0].shape[0])
         self.rng = np.random.default_rng(self.values["seed"])
@@ -116,15 +115,21 @@ class FlexsatController(Fmi2Slave):
 
     @support.guarded(default=lambda t, h: False)
     def do_step(self, current_time, step_size):
-        support.require_step_phase(self)
+        t, h = support.check_step(self, current_time, step_size)
         dt = self.values["dt"]
-        if not (math.isfinite(step_size) and abs(step_size - dt) <= STEP_TOLERANCE * dt):
-            raise ValueError(f"communicationStepSize = {step_size!r} s must equal the controller's sample "
+        if abs(h - dt) > STEP_TOLERANCE * dt:
+            raise ValueError(f"fmi2DoStep: communicationStepSize = {h!r} s must equal the controller's sample "
                              f"time dt = {dt!r} s: each doStep advances exactly one sample")
         a, b, _, _ = self.matrices
-        self.xc = a @ self.xc + b * self._error()
+        with np.errstate(over="ignore", invalid="ignore"):      # checked below
+            xc = a @ self.xc + b * self._error()
+        if not np.all(np.isfinite(xc)):
+            raise ValueError(f"fmi2DoStep: the controller state overflows with attitude = "
+                             f"{self.values['attitude']!r} rad, attitude_reference = "
+                             f"{self.values['attitude_reference']!r} rad (step not taken)")
+        self.xc = xc
         self.noise = None
-        self.time = float(current_time) + step_size
+        self.time = t + h
         return True
 
     @support.guarded(default=lambda: {"invalid": "the FMU state could not be taken"})
@@ -140,15 +145,13 @@ class FlexsatController(Fmi2Slave):
             self.xc = self.rng = self.noise = None
             return
         self._build()
-        xc = np.array(state["x"], dtype=float)
-        if xc.shape != (self.matrices[0].shape[0],):
-            raise ValueError(f"the state has {xc.size} controller states, the controller "
-                             f"{self.matrices[0].shape[0]}")
+        n = self.matrices[0].shape[0]
+        xc = np.array(support.finite_list(f"x (the controller's {n} states)", state["x"], n))
         self.xc = xc
         self.rng = np.random.default_rng(self.values["seed"])
         if state.get("rng") is not None:
             self.rng.bit_generator.state = state["rng"]
-        self.noise = None if state.get("noise") is None else float(state["noise"])
+        self.noise = None if state.get("noise") is None else support.finite_list("noise", [state["noise"]])[0]
 
     def _build(self):
         parameters = tuple(self.values[name] for name in PARAMETERS)

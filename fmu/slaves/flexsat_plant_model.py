@@ -16,9 +16,15 @@ small ones.  The outputs are C x (D = 0: no direct feed-through), computed
 after each step; the state starts at rest, so the outputs read 0 in
 initialization mode.  The FMU state (get/set/serialize) holds the modal
 state x, the time, the inputs, the parameters and the phase.
+
+A step whose exact update is not finite is refused with fmi2Error (nothing
+changes): a step size so large that e^{A h} or its input integral
+overflows (the rigid-body terms grow as h^2), or inputs so large that the
+state overflows.  `n_modes` is at most `statespace.limits.MAX_MODES`.
 """
 
 import importlib
+import sys
 from collections import OrderedDict
 
 import numpy as np
@@ -35,10 +41,11 @@ def _bundled(package):
 support = _bundled("flexsat_fmu_support")
 statespace = _bundled("statespace")
 signals = _bundled("statespace.signals")
+limits = _bundled("statespace.limits")
 Variable = support.Variable
 
 MODEL = "FlexsatPlant"
-MAX_MODES = 400          # flexible modes the FMU accepts (cost and conditioning)
+MAX_MODES = limits.MAX_MODES    # flexible modes the FMU accepts (the project's bound on a plant)
 CACHE_SIZE = 16          # step sizes whose exact update is kept
 
 _ATS_D = statespace.Satellite.ats_d().to_si()
@@ -51,7 +58,7 @@ VARIABLES = (
                start=getattr(_ATS_D, name), minimum=0.0)
       for name, unit, text in SATELLITE_PARAMETERS),
     Variable("n_modes", "parameter", "number of flexible modes kept, in frequency order (1 .. "
-             f"{MAX_MODES})", kind="Integer", start=10, minimum=1),
+             f"{MAX_MODES})", kind="Integer", start=10, minimum=1, maximum=MAX_MODES),
     Variable("zeta", "parameter", "viscous damping ratio of every flexible mode, in [0, 1)", unit="1",
              start=1e-3, minimum=0.0),
     *(Variable(name, "input", signals.signal_description(name) + " (held over each step)",
@@ -99,7 +106,7 @@ class FlexsatPlant(Fmi2Slave):
 
     @support.guarded()
     def exit_initialization_mode(self):
-        support.refuse_in_error(self, "exit initialization mode")
+        support.begin_exit_initialization(self)
         self._build()
         self.x = np.zeros(self.system.nstates)
         self.y = self.c @ self.x
@@ -107,13 +114,18 @@ class FlexsatPlant(Fmi2Slave):
 
     @support.guarded(default=lambda t, h: False)
     def do_step(self, current_time, step_size):
-        support.require_step_phase(self)
-        h = support.finite("communicationStepSize", step_size, "s", low=0.0, low_open=True, high=None)
+        t, h = support.check_step(self, current_time, step_size)
         ad, bd = self.step_matrices(h)
         u = np.array([self.values[name] for name in INPUT_NAMES])
-        self.x = ad @ self.x + bd @ u
-        self.y = self.c @ self.x
-        self.time = float(current_time) + h
+        with np.errstate(over="ignore", invalid="ignore"):      # checked below
+            x = ad @ self.x + bd @ u
+            y = self.c @ x
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            inputs = ", ".join(f"{name} = {self.values[name]!r}" for name in INPUT_NAMES)
+            raise ValueError(f"fmi2DoStep: the state overflows over the step of {h!r} s with the inputs "
+                             f"{inputs}: the exact response is not finite (step not taken)")
+        self.x, self.y = x, y
+        self.time = t + h
         return True
 
     @support.guarded(default=lambda: {"invalid": "the FMU state could not be taken"})
@@ -128,9 +140,8 @@ class FlexsatPlant(Fmi2Slave):
             self.y = np.zeros(len(OUTPUT_NAMES))
             return
         self._build()
-        x = np.array(state["x"], dtype=float)
-        if x.shape != (self.system.nstates,):
-            raise ValueError(f"the state has {x.size} modal states, the plant {self.system.nstates}")
+        x = np.array(support.finite_list(f"x (the plant's {self.system.nstates} modal states)", state["x"],
+                                         self.system.nstates))
         self.x = x
         self.y = self.c @ self.x
 
@@ -144,17 +155,41 @@ class FlexsatPlant(Fmi2Slave):
         self._cache.clear()
 
     def step_matrices(self, h):
-        """Ad = e^{A h}, Bd = (int_0^h e^{A s} ds) B of the exact zero-order hold (cached per h)."""
+        """Ad = e^{A h}, Bd = (int_0^h e^{A s} ds) B of the exact zero-order hold (cached per h).
+
+        ValueError names the step size if they are not finite.
+        """
         found = self._cache.get(h)
         if found is None:
-            discrete = statespace.discretize(self.system, h)
-            found = (np.ascontiguousarray(discrete.A, dtype=float), np.ascontiguousarray(discrete.B, dtype=float))
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    discrete = statespace.discretize(self.system, h)
+                found = (np.ascontiguousarray(discrete.A, dtype=float),
+                         np.ascontiguousarray(discrete.B, dtype=float))
+                problem = None if np.all(np.isfinite(found[0])) and np.all(np.isfinite(found[1])) \
+                    else "e^(A h) or its input integral is not finite"
+            except ValueError as error:             # statespace.discretize refuses an overflowing step
+                problem = str(error)
+            if problem is not None:
+                raise ValueError(f"fmi2DoStep: communicationStepSize = {h!r} s is too large: the exact "
+                                 f"discretization over it overflows ({problem}); accepted range is (0, about "
+                                 f"{self.largest_step():.3g}) s")
             self._cache[h] = found
             if len(self._cache) > CACHE_SIZE:
                 self._cache.popitem(last=False)
         else:
             self._cache.move_to_end(h)
         return found
+
+    def largest_step(self):
+        """About the largest step whose discretization is finite: the rigid-body terms h^2 and h^2/2 b.
+
+        The flexible modes' terms stay bounded (their growth is w h, which
+        overflows only beyond 1e300 s).
+        """
+        b = float(np.max(np.abs(np.asarray(self.system.B, dtype=float))))
+        big = sys.float_info.max
+        return float(min(np.sqrt(big), np.sqrt(2.0) * np.sqrt(big / max(b, 1e-300))))
 
     def _output(self, name):
         return float(self.y[self._output_index[name]])

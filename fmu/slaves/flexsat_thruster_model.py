@@ -23,7 +23,6 @@ FMI 2.0 co-simulation slave (pythonfmu) of models of `controllers.thrusters`:
 """
 
 import importlib
-import math
 
 from pythonfmu import Fmi2Slave
 
@@ -143,7 +142,7 @@ class FlexsatThruster(Fmi2Slave):
 
     @support.guarded()
     def exit_initialization_mode(self):
-        support.refuse_in_error(self, "exit initialization mode")
+        support.begin_exit_initialization(self)
         self._build()
         self.actuator[0].reset()
         self.actuator[1].reset()
@@ -153,14 +152,14 @@ class FlexsatThruster(Fmi2Slave):
 
     @support.guarded(default=lambda t, h: False)
     def do_step(self, current_time, step_size):
-        support.require_step_phase(self)
+        t, h = support.check_step(self, current_time, step_size)
         dt = self.values["dt"]
-        if not (math.isfinite(step_size) and abs(step_size - dt) <= STEP_TOLERANCE * dt):
-            raise ValueError(f"communicationStepSize = {step_size!r} s must equal the thruster's sample "
+        if abs(h - dt) > STEP_TOLERANCE * dt:
+            raise ValueError(f"fmi2DoStep: communicationStepSize = {h!r} s must equal the thruster's sample "
                              f"time dt = {dt!r} s: each doStep advances exactly one sample")
         _, self.memory = self._evaluate()
         self.pending = None
-        self.time = float(current_time) + step_size
+        self.time = t + h
         return True
 
     @support.guarded(default=lambda: {"invalid": "the FMU state could not be taken"})
@@ -175,10 +174,11 @@ class FlexsatThruster(Fmi2Slave):
         if memory is None:
             self.memory = None
             return
-        if len(memory) != 7:
-            raise ValueError(f"the state has {len(memory)} actuator states, the actuator 7")
+        if not isinstance(memory, list) or len(memory) != 7 or isinstance(memory[6], bool) \
+                or not isinstance(memory[6], int):
+            raise ValueError("the state's actuator must be a list of 6 finite numbers and the firing count")
         self._build()
-        self.memory = tuple(float(v) for v in memory[:6]) + (int(memory[6]),)
+        self.memory = tuple(support.finite_list("actuator", memory[:6], 6)) + (memory[6],)
 
     def _build(self):
         parameters = tuple(self.values[name] for name in PARAMETERS)
