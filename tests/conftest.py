@@ -6,9 +6,38 @@ is derandomized, so CI is reproducible.
 """
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
+import pytest
 from hypothesis import settings
+
+REPO = Path(__file__).resolve().parents[1]
+FMU_ROLES = ("plant", "controller", "thruster")
 
 settings.register_profile("default", derandomize=True)
 settings.register_profile("thorough", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory):
+    """The three pythonfmu FMUs, built once per session by the documented command in a separate process."""
+    out = tmp_path_factory.mktemp("fmus")
+    result = subprocess.run([sys.executable, "-m", "fmu", "build", "--out", str(out)], cwd=REPO,
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    written = [Path(line) for line in result.stdout.split()]
+    assert sorted(p.name for p in written) == [f"flexsat_{role}.fmu" for role in sorted(FMU_ROLES)]
+    return out
+
+
+@pytest.fixture(scope="module")
+def loaded(fmu_dir):
+    """The three FMUs opened with fmpy (per test module: each module frees its instances)."""
+    from fmu.master import open_fmu
+    fmus = {role: open_fmu(fmu_dir / f"flexsat_{role}.fmu") for role in FMU_ROLES}
+    yield fmus
+    for fmu in fmus.values():
+        fmu.close()

@@ -41,27 +41,6 @@ ROLES = ("plant", "controller", "thruster")
 FMI_ERROR, FMI_FATAL = 3, 4
 
 
-@pytest.fixture(scope="session")
-def fmu_dir(tmp_path_factory):
-    """The three FMUs, built by the documented command in a separate process."""
-    out = tmp_path_factory.mktemp("fmus")
-    result = subprocess.run([sys.executable, "-m", "fmu", "build", "--out", str(out)], cwd=REPO,
-                            capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr
-    written = [Path(line) for line in result.stdout.split()]
-    assert sorted(p.name for p in written) == ["flexsat_controller.fmu", "flexsat_plant.fmu",
-                                               "flexsat_thruster.fmu"]
-    return out
-
-
-@pytest.fixture(scope="module")
-def loaded(fmu_dir):
-    fmus = {role: open_fmu(fmu_dir / f"flexsat_{role}.fmu") for role in ROLES}
-    yield fmus
-    for fmu in fmus.values():
-        fmu.close()
-
-
 @pytest.fixture(scope="module")
 def spec():
     return LoopSpec.ats_d_hold()

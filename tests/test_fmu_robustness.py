@@ -40,23 +40,6 @@ FMI_OK, FMI_ERROR = 0, 3
 N_VARIABLES = {"plant": 19, "controller": 10, "thruster": 15}
 
 
-@pytest.fixture(scope="module")
-def fmu_dir(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fmus")
-    result = subprocess.run([sys.executable, "-m", "fmu", "build", "--out", str(out)], cwd=REPO,
-                            capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr
-    return out
-
-
-@pytest.fixture(scope="module")
-def loaded(fmu_dir):
-    fmus = {role: open_fmu(fmu_dir / f"flexsat_{role}.fmu") for role in ROLES}
-    yield fmus
-    for fmu in fmus.values():
-        fmu.close()
-
-
 def run_script(source, *args, debug=True, timeout=300):
     """Run `source` in a fresh interpreter (PYTHONMALLOC=debug by default); its last stdout line as JSON."""
     env = {"PATH": "/usr/bin:/bin", "HOME": str(Path.home()), "PYTHONPATH": str(REPO)}
