@@ -15,6 +15,25 @@ from hypothesis import settings
 
 REPO = Path(__file__).resolve().parents[1]
 FMU_ROLES = ("plant", "controller", "thruster")
+#: CI (the CI variable set): a tool a test needs must be there, .ci/run installs it
+IN_CI = bool(os.environ.get("CI"))
+
+
+def missing_tool(reason):
+    """Skip a test that needs a tool this machine lacks; in CI, fail it instead (no silent skip)."""
+    if IN_CI:
+        pytest.fail(f"{reason}; CI must have it (.ci/run installs it)", pytrace=False)
+    pytest.skip(reason)
+
+
+def require_tool(name, *alternatives):
+    """The path of the command `name` (or of the first alternative found), else `missing_tool`."""
+    import shutil
+    for candidate in (name, *alternatives):
+        path = shutil.which(candidate)
+        if path:
+            return path
+    missing_tool(f"{name} is not installed")
 
 settings.register_profile("default", derandomize=True)
 settings.register_profile("thorough", derandomize=False)

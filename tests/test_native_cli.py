@@ -30,9 +30,11 @@ from fmu.native import build_native_fmu  # noqa: E402
 from statespace import Satellite, Station  # noqa: E402
 from statespace.limits import MAX_MODES, MAX_STATIONS  # noqa: E402
 
+from conftest import IN_CI  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 CC = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc) on this machine")
+needs_cc = pytest.mark.skipif(CC is None and not IN_CI, reason="no C compiler (cc) on this machine")
 
 # ATS-D in SI (Frisch 1968 Table 1, US units: R = 2 ft, L0 = 123.5 ft): the satellite spans |u| <= R + L0
 FOOT = 0.3048

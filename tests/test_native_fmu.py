@@ -46,6 +46,8 @@ from statespace import Satellite, Station, discretize, plant  # noqa: E402
 from statespace.discretization import ModalStepper  # noqa: E402
 from statespace.signals import INPUTS, OUTPUTS  # noqa: E402
 
+from conftest import IN_CI, missing_tool, require_tool  # noqa: E402
+
 REPO = Path(__file__).resolve().parents[1]
 HOST_SOURCE = REPO / "fmu" / "native" / "host.c"
 FMI_ERROR = 3
@@ -53,7 +55,7 @@ OUTPUT_NAMES = list(OUTPUTS)
 INPUT_NAMES = list(INPUTS)
 CC = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
 
-needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc) on this machine")
+needs_cc = pytest.mark.skipif(CC is None and not IN_CI, reason="no C compiler (cc) on this machine")
 
 
 # -- fixtures and helpers ------------------------------------------------------------------
@@ -62,7 +64,7 @@ needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc) on this mac
 def ats_d_fmu(tmp_path_factory):
     """The ATS-D native FMU (10 modes), built by the documented command in a separate process."""
     if CC is None:
-        pytest.skip("no C compiler (cc): the native FMU is compiled at build time")
+        missing_tool("no C compiler (cc): the native FMU is compiled at build time")
     out = tmp_path_factory.mktemp("native")
     result = subprocess.run([sys.executable, "-m", "fmu.native", "--out", str(out)], cwd=REPO,
                             capture_output=True, text=True, timeout=300)
@@ -807,7 +809,7 @@ def test_bad_serialized_states_are_refused(open_instance, vr):
 @pytest.fixture(scope="module")
 def host(unzipped, tmp_path_factory):
     if CC is None:
-        pytest.skip("no C compiler (cc)")
+        missing_tool("no C compiler (cc)")
     exe = tmp_path_factory.mktemp("host") / "host"
     command = [CC, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{unzipped / 'sources'}",
                "-o", str(exe), str(HOST_SOURCE), "-ldl", "-lm"]
@@ -859,13 +861,9 @@ def test_c_host_overflow_is_refused_and_changes_nothing(host, library, descripti
     assert "overflow refused 9 errors_logged 9" in result.stdout
 
 
-VALGRIND = shutil.which("valgrind")
-
-
-@pytest.mark.skipif(VALGRIND is None, reason="valgrind is not installed")
 @pytest.mark.parametrize("command", [["cycles", "1000", "24"], ["run", "1000", "0.1", "0.001"], ["overflow", "24"]])
 def test_valgrind_reports_no_leak_and_no_invalid_access(host, library, description, command):
-    args = [VALGRIND, "--leak-check=full", "--show-leak-kinds=all", "--error-exitcode=99",
+    args = [require_tool("valgrind"), "--leak-check=full", "--show-leak-kinds=all", "--error-exitcode=99",
             "--errors-for-leak-kinds=definite,indirect", str(host), command[0], library, description.guid,
             *command[1:]]
     result = subprocess.run(args, env={}, capture_output=True, text=True, timeout=600)
@@ -904,8 +902,7 @@ def test_sources_compile_with_a_function_prefix_and_hold_no_mutable_static_data(
                str(unzipped / "sources" / "flexsat_native_plant.c")]
     result = subprocess.run(command, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    if shutil.which("nm") is None or shutil.which("size") is None:
-        pytest.skip("binutils (nm, size) not installed")
+    require_tool("nm"), require_tool("size")
     symbols = subprocess.run(["nm", "--defined-only", str(obj)], capture_output=True, text=True).stdout
     exported = sorted(line.split()[2] for line in symbols.splitlines() if line.split()[1] == "T")
     assert len(exported) == 44 and all(name.startswith("flexsat_native_plant_fmi2") for name in exported)
@@ -914,3 +911,14 @@ def test_sources_compile_with_a_function_prefix_and_hold_no_mutable_static_data(
     writable = {name: int(size) for name, size in sizes.items()
                 if (name.startswith((".data", ".bss")) and not name.startswith(".data.rel.ro")) and int(size)}
     assert writable == {}, f"mutable static data: {writable}"
+
+
+def test_a_missing_tool_fails_the_run_in_ci_and_skips_elsewhere(monkeypatch):
+    """CI installs cc, valgrind and binutils (.ci/run); there a test that lacks one must not pass by skipping."""
+    import conftest
+    monkeypatch.setattr(conftest, "IN_CI", True)
+    with pytest.raises(pytest.fail.Exception, match="no-such-tool-flexsat is not installed; CI must have it"):
+        conftest.require_tool("no-such-tool-flexsat")
+    monkeypatch.setattr(conftest, "IN_CI", False)
+    with pytest.raises(pytest.skip.Exception):
+        conftest.require_tool("no-such-tool-flexsat")
