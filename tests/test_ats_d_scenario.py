@@ -30,6 +30,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from fe_reference import modal_rows
 from statespace import Satellite, natural_modes
 from statespace.paper import TABLE_2     # Frisch (1968) Table 2, as printed
 
@@ -114,13 +115,37 @@ def test_peak_moment_location_paper_findings(default_run):
             assert peak == pytest.approx(root, rel=1e-6)
 
 
+def finite_element_mode_1_resonance_ft_lb(zeta=1e-3, peak_lb=1e-6, rise_fraction=1 / 3):
+    """The peak root moment of mode 1 at its own resonance, by hand on the finite-element mode.
+
+    Sources: the finite-element model (no code shared with the exact modes
+    or the forced response; `tests/fe_reference.py` reads its root moment
+    from element end forces and the thruster's generalized force off the
+    root node), and the triangular wave's first Fourier coefficient in
+    closed form: for a rise over a fraction a of the period,
+    |c_1| = F 2 sin(pi a) / (4 pi^2 a (1 - a)) (from the jumps of f'').
+    At resonance |H(w_1)| = 1 / (2 zeta w_1^2) and f(t) holds 2 |c_1|
+    cos(w_1 t + phi), so the root moment swings by
+    |M_1 P_1| 2 |c_1| / (2 zeta w_1^2).  Off-resonance harmonics and the mean
+    force add O(zeta) (about 0.3 %).
+    """
+    fe = modal_rows(Satellite.ats_d(), 200, 2)
+    c1 = peak_lb * 2 * math.sin(math.pi * rise_fraction) / (4 * math.pi**2 * rise_fraction * (1 - rise_fraction))
+    w = fe.omega_rad_s[0]
+    return abs(fe.rows["root_moment_1"][0] * fe.columns["thruster"][0]) * 2 * c1 / (2 * zeta * w**2)
+
+
 def test_verdict_safe_with_one_ft_lb(default_run):
     """Source: Frisch (1968), conclusion after Figure 29: even at resonance the
-    critical buckling moment, about 1 ft lb, is not exceeded."""
+    critical buckling moment, about 1 ft lb, is not exceeded.  The worst
+    resonance is mode 1's, whose size the finite-element hand computation
+    gives independently (6.2e-4 ft lb)."""
     results = default_run["results"]
     assert results["verdict"] == "safe"
     worst = max(r["peak_moment_total_ft_lb"] for r in results["resonance"])
-    assert worst < 1.0
+    hand = finite_element_mode_1_resonance_ft_lb()
+    assert hand < 1.0
+    assert worst == pytest.approx(hand, rel=1e-2)
     assert "SAFE" in default_run["stdout"]
 
 
@@ -164,10 +189,11 @@ def test_figures_exist_as_png(default_run):
 # ---------------------------------------------------------------------------
 
 def test_low_buckling_moment_exceeds(tmp_path, default_run):
-    """The worst resonance is about 6e-4 ft lb (mode 1, zeta = 1e-3): a buckling
-    moment of 1e-4 ft lb is exceeded."""
+    """The worst resonance is about 6e-4 ft lb (mode 1, zeta = 1e-3, by the
+    finite-element hand computation): a buckling moment of 1e-4 ft lb is exceeded."""
     worst = max(r["peak_moment_total_ft_lb"] for r in default_run["results"]["resonance"])
-    assert 1e-4 < worst < 1e-3
+    assert finite_element_mode_1_resonance_ft_lb() > 1e-4
+    assert worst == pytest.approx(finite_element_mode_1_resonance_ft_lb(), rel=1e-2)
     # mode 1 is the worst resonance, so a shorter survey (3 resonances, 10
     # model modes, no extra damping sweep) reaches the same verdict faster;
     # the folder holds a figure of an earlier 10-mode run, which must go

@@ -8,8 +8,8 @@ its lowest modes made into the modal equations
 
 integrated by a general ODE solver (scipy's DOP853, rtol 1e-12) with the
 inputs held over each communication step, as the FMUs hold them.  The
-outputs are read off the finite-element mode vectors as in
-`tests/test_plant_outputs.py` (tip nodes, element end forces at the roots).
+outputs are read off the finite-element mode vectors
+(`tests/fe_reference.py`: tip nodes, element end forces at the roots).
 Nothing here uses the exact frequency equations, the plant's rows or its
 discretization.
 
@@ -33,7 +33,7 @@ pytest.importorskip("fmpy")
 from conftest import REPO, require_tool  # noqa: E402
 from fmu.master import instantiate, open_fmu  # noqa: E402
 from statespace import Satellite  # noqa: E402
-from statespace.finite_element import assemble_system, beam_element_matrices, solve_modes  # noqa: E402
+from fe_reference import modal_rows  # noqa: E402
 
 MODES, ZETA = 10, 1e-3
 DT, STEPS = 0.5, 400                                    # 200 s
@@ -54,28 +54,12 @@ def held_inputs():
 
 def finite_element_reference(elements):
     """Outputs (steps, 7) at t_k of the finite-element modal model stepped by DOP853."""
-    system = assemble_system(SAT, elements)
-    omega2, vectors, _, _, rigid = solve_modes(system, MODES)
-    vectors = np.hstack([rigid, vectors])               # translation, rotation, flexible modes
-    omega2 = np.concatenate([[0.0, 0.0], omega2])
-    omega = np.sqrt(omega2)
+    fe = modal_rows(SAT, elements, MODES, rigid=True)     # translation, rotation, flexible modes
+    omega = fe.omega_rad_s
+    omega2 = omega**2
     zeta = np.concatenate([[0.0, 0.0], np.full(MODES, ZETA)])
-    nodes = system.nodal_values(vectors)                # (boom, node, (y, y'), mode)
-    k_e, m_e = beam_element_matrices(SAT.boom_length / elements, SAT.boom_bending_stiffness,
-                                     SAT.boom_mass_per_length)
-    v, theta = vectors[0], vectors[1]
-    arm = SAT.body_radius + SAT.boom_length
-
-    def root_moment(boom):
-        # virtual work: the generalized force on the root rotation of the first element is -EI y''(0)
-        u_e = np.concatenate([nodes[boom - 1, 0], nodes[boom - 1, 1]])
-        return -(k_e @ u_e - omega2 * (m_e @ u_e))[1]
-
-    positions = {"attitude": theta, "translation": v,
-                 "tip_deflection_1": nodes[0, -1, 0] - v - theta * arm,
-                 "tip_deflection_2": nodes[1, -1, 0] - v + theta * arm,
-                 "root_moment_1": root_moment(1), "root_moment_2": root_moment(2)}
-    gains = np.column_stack([theta, v, nodes[0, 0, 0]])     # torque on theta, force on v, thruster at u = R
+    positions, theta = fe.rows, fe.rows["attitude"]
+    gains = np.column_stack([fe.columns[name] for name in INPUTS])
     n = omega.size
 
     def rates(_, x, u):

@@ -56,7 +56,10 @@ def paper_basis_determinant(beta, boundary):
 
 @pytest.mark.parametrize("family", ["symmetric", "antisymmetric"])
 def test_high_modes_exact_in_extended_precision(family):
-    """Modes 1, 2, 50 and 100 of each family solve the paper-basis equation in 50 digits."""
+    """Modes 1 to 10, 50 and 100 of each family solve the paper-basis equation in 50 digits.
+
+    (Table 2 agrees only to 1 %, the paper's own deviation: modes 1-10 are
+    checked here to 1e-13.)"""
     sat = Satellite.ats_d()
     modes = natural_modes(sat, 200)
     boundary = boom_boundary(sat, family)
@@ -64,7 +67,7 @@ def test_high_modes_exact_in_extended_precision(family):
     assert roots.size >= 100
     mpmath.mp.dps = 50
     try:
-        for k in (1, 2, 50, 100):
+        for k in (*range(1, 11), 50, 100):
             beta = roots[k - 1]
             reference = mpmath.findroot(lambda x: paper_basis_determinant(x, boundary), mpmath.mpf(beta))
             assert beta == pytest.approx(float(reference), rel=1e-13), k

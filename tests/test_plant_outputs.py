@@ -2,18 +2,8 @@
 
 Source: the Hermite finite-element model of the whole system
 (`statespace.finite_element`, shares no code with the exact modes or the
-plant), read directly from its mode vectors:
-
-- translation v and attitude theta: the body's unknowns;
-- elastic tip deflections: the tip node's y minus the rigid motion of the
-  body-fixed axis there, y - v -+ theta (R + L0) on boom 1 / boom 2;
-- root bending moments M = EI y''(0): from the end forces of each boom's
-  first element, f = (K_e - w^2 M_e) u_e; by virtual work
-  (dU = [EI y'' dy']_0^h - ...) the generalized force on the root rotation is
-  -EI y''(0), so M(0) = -f[1]; the same at an interior node with the element
-  that starts there;
-- generalized forces of the inputs: the torque works on theta, the force on
-  v, the thruster on the deflection at the root of boom 1 (u = R).
+plant), read directly from its mode vectors (`tests/fe_reference.py`: tip
+nodes, element end forces at the roots and stations, the body's unknowns).
 
 Each mode's contribution to input i -> output o is the residue c_oj b_ji,
 invariant to each source's sign and normalization of its shapes (both are
@@ -31,7 +21,7 @@ import numpy as np
 import pytest
 
 from statespace import Satellite, Station, plant
-from statespace.finite_element import assemble_system, beam_element_matrices, solve_modes
+from fe_reference import modal_rows
 
 MODES = 6
 
@@ -56,34 +46,14 @@ def station_list(sat, elements):
 
 
 def fe_rows(sat, elements):
-    """Output rows (outputs, modes) and input columns (modes, inputs) of the FE model's flexible modes."""
-    system = assemble_system(sat, elements)
-    omega2, vectors, _, _, _ = solve_modes(system, MODES)
-    nodes = system.nodal_values(vectors)                # (boom, node, (y, y'), mode)
-    h = sat.boom_length / elements
-    k_e, m_e = beam_element_matrices(h, sat.boom_bending_stiffness, sat.boom_mass_per_length)
-    v, theta = vectors[0], vectors[1]
-    arm = sat.body_radius + sat.boom_length
-
-    def moment(boom, node):
-        u_e = np.concatenate([nodes[boom - 1, node], nodes[boom - 1, node + 1]])   # (4, modes)
-        forces = np.einsum("ij,jm->im", k_e, u_e) - omega2 * np.einsum("ij,jm->im", m_e, u_e)
-        return -forces[1]
-
+    """Output rows (modes,) and input columns (modes,) of the FE model's flexible modes, with the stations."""
     third = station_nodes(elements)
-    rows = {
-        "attitude": theta,
-        "translation": v,
-        "tip_deflection_1": nodes[0, -1, 0] - v - theta * arm,
-        "tip_deflection_2": nodes[1, -1, 0] - v + theta * arm,
-        "root_moment_1": moment(1, 0),
-        "root_moment_2": moment(2, 0),
-        "w_boom2_third": nodes[1, third, 0],
-        "m_boom2_third": moment(2, third),
-        "m_boom1_third": moment(1, third),
-    }
-    columns = {"torque": theta, "force": v, "thruster": nodes[0, 0, 0]}
-    return rows, columns, np.sqrt(omega2)
+    fe = modal_rows(sat, elements, MODES, moment_nodes=[("m_boom2_third", 2, third),
+                                                        ("m_boom1_third", 1, third)])
+    rows = dict(fe.rows)
+    rows["w_boom2_third"] = rows.pop(f"w_2_{third}")
+    del rows[f"w_1_{third}"]
+    return rows, fe.columns, fe.omega_rad_s
 
 
 def plant_rows(sat, elements):
