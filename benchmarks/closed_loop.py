@@ -10,7 +10,9 @@ is run by
   same discrete parts (and `forced_response`, its linear fast path),
 - a bare numpy loop doing the same exact update: the floor.
 Printed as steps per second and as ratios to the floor (target: the
-simulator within 3 times the floor).  BLAS pinned to one thread.
+simulator within 3 times the floor), with each run's largest attitude
+difference to the floor loop (the check that all four run the same loop).
+BLAS pinned to one thread.
 """
 
 from timing import best_of  # importing timing pins BLAS to one thread
@@ -26,13 +28,14 @@ from controllers.thrusters import TriangularIntensity  # noqa: E402
 from statespace import Satellite, discretize, plant  # noqa: E402
 
 DT = 0.1
+MODES = 10
 
 
 
 def main():
     warnings.simplefilter("ignore")
     sat = Satellite.ats_d()
-    g = plant(sat, modes=10, zeta=1e-3)
+    g = plant(sat, modes=MODES, zeta=1e-3)
     gd = discretize(g, DT)
     k = discrete_controller(pd_controller(sat.total_inertia, 0.002, 0.7), DT)
     disturbance = TriangularIntensity(1e-6, 23.0, 69.0)
@@ -61,25 +64,34 @@ def main():
         return out
     t_floor = best_of(bare)
 
-    closed = control.interconnect([gd, -1 * k], inplist=["thruster"], outlist=["attitude", "root_moment_1"])
+    # the controller's sign by its matrices: `-1 * k` would drop its signal names, and interconnect
+    # would then leave the loop open (the plant driven by the thruster alone)
+    feedback = control.ss(k.A, k.B, -k.C, -k.D, DT, inputs=["attitude"], outputs=["torque"], name="controller")
+    closed = control.interconnect([gd, feedback], inplist=["thruster"], outlist=["attitude", "root_moment_1"])
     t_grid = np.arange(steps) * DT
     t_forced = best_of(lambda: control.forced_response(closed, T=t_grid, U=d), repeats=3)
-    short = 2000
-    t_io = best_of(lambda: control.input_output_response(closed, T=t_grid[:short], U=d[:short]),
-                   repeats=2) * steps / short
+    t_io = best_of(lambda: control.input_output_response(closed, T=t_grid, U=d), repeats=2)
 
-    check = loop.run(steps, progress=False)
-    reference = bare()
-    agreement = np.max(np.abs(check["attitude"] - reference[:, 0])) / np.max(np.abs(reference[:, 0]))
+    reference = bare()[:, 0]
 
-    print(f"closed loop, 10 modes, dt = {DT} s, {steps} steps (best of repeats)")
-    for label, t in (("bare numpy loop (floor)", t_floor), ("project simulator", t_project),
-                     ("control.forced_response", t_forced), ("control.input_output_response", t_io)):
+    def difference(attitude):
+        return np.max(np.abs(np.asarray(attitude) - reference)) / np.max(np.abs(reference))
+
+    agreement = {"project": difference(loop.run(steps, progress=False)["attitude"]),
+                 "forced": difference(control.forced_response(closed, T=t_grid, U=d).outputs[0]),
+                 "io": difference(control.input_output_response(closed, T=t_grid, U=d).outputs[0])}
+
+    print(f"closed loop, {MODES} modes, dt = {DT} s, {steps} steps (best of repeats); "
+          f"last column: largest attitude difference to the floor loop, relative")
+    for label, t, key in (("bare numpy loop (floor)", t_floor, None), ("project simulator", t_project, "project"),
+                          ("control.forced_response", t_forced, "forced"),
+                          ("control.input_output_response", t_io, "io")):
+        same = f"{agreement[key]:9.1e}" if key else f"{'-':>9s}"
         print(f"  {label:<32} {steps / t:12,.0f} steps/s   {t / steps * 1e6:8.2f} us/step   "
-              f"{t / t_floor:6.2f} x floor")
+              f"{t / t_floor:6.2f} x floor   {same}")
     ratio = t_project / t_floor
     print(f"project simulator / floor = {ratio:.2f} (target <= 3: {'met' if ratio <= 3 else 'NOT met'}); "
-          f"attitude agrees with the floor loop to {agreement:.1e}")
+          f"attitude agrees with the floor loop to {agreement['project']:.1e}")
 
 
 if __name__ == "__main__":

@@ -97,7 +97,7 @@ def numpy_time(system, steps):
 
 
 def host_times(unzipped, description, workdir):
-    """The C host's (doStep ns, round trip ns, one-orbit s), or None without a C compiler."""
+    """The C host's (doStep s, round trip s, one-orbit s, steps it ran), or None without a C compiler."""
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not compiler:
         return None
@@ -112,7 +112,7 @@ def host_times(unzipped, description, workdir):
         fields = out.split("bench", 1)[1].split()
         values = dict(zip(fields[0::2], fields[1::2]))
         result = (float(values["do_step_ns"]) * 1e-9, float(values["round_trip_ns"]) * 1e-9,
-                  float(values["total_round_trip_s"]))
+                  float(values["total_round_trip_s"]), int(values["steps"]))
         best = result if best is None or result[1] < best[1] else best
     return best
 
@@ -159,7 +159,7 @@ def main(argv=None):
     rows.append(("pythonfmu plant FMU via fmpy: doStep", python_step))
     rows.append(("pythonfmu plant FMU via fmpy: set + doStep + get", python_round))
     rows.append(("bare numpy update x = Ad x + Bd u", bare))
-    print(f"  {'':50s} {'us/step':>10s} {'/ C doStep':>11s} {'/ numpy':>9s}")
+    print(f"  {'':50s} {'us/step':>10s} {'/ C doStep' if host else '/ fmpy doStep':>11s} {'/ numpy':>9s}")
     for label, seconds in rows:
         if seconds is None:
             print(f"  {label:50s} {'n/a':>10s}")
@@ -168,13 +168,13 @@ def main(argv=None):
     if python_path is None:
         print(f"  (the pythonfmu plant FMU is not available: {why})")
     if host:
-        print(f"one orbit ({ORBIT_STEPS} steps, set + doStep + get) in the C host: {host[2]:.3f} s")
-        ok = host[0] < 1e-6 and host[2] < 1.0
+        print(f"one orbit ({host[3]} steps of {DT} s, set + doStep + get) in the C host: {host[2]:.3f} s")
+        ok = host[0] < 1e-6 and host[2] < 1.0 and host[3] >= ORBIT_STEPS
         print(f"target (< 1 us per step for {args.modes} modes, one orbit < 1 s): {'met' if ok else 'NOT met'}")
         if python_step:
             print(f"ratios: pythonfmu / native (fmpy doStep) = {python_step / native_step:.1f}; "
                   f"numpy / native C doStep = {bare / host[0]:.1f}; "
-                  f"fmpy call overhead / C doStep = {native_step / host[0]:.1f}")
+                  f"fmpy doStep / C doStep = {native_step / host[0]:.1f}")
     else:
         print("no C compiler: the C host timing is not available")
 

@@ -33,3 +33,28 @@ def median_time(function, repeats=7, number=None):
             function()
         samples.append((time.perf_counter() - start) / number)
     return statistics.median(samples)
+
+
+
+def best_per_call(runs, repeats=9, budget=0.05):
+    """Shortest time of one call (s) of each of `runs`: `run(k)` makes k calls.
+
+    k is set for each run so that a batch takes about `budget` s.  The
+    batches are interleaved (round r times one batch of every run), so that
+    a burst of load from other users slows one batch of each run rather than
+    every batch of one; the minimum over the `repeats` rounds is kept, since
+    on a shared machine the noise only adds time.
+    """
+    numbers = []
+    for run in runs:
+        run(1)
+        start = time.perf_counter()
+        run(10)
+        numbers.append(max(10, int(budget / max((time.perf_counter() - start) / 10, 1e-9))))
+    best = [float("inf")] * len(runs)
+    for _ in range(repeats):
+        for j, (run, number) in enumerate(zip(runs, numbers)):
+            start = time.perf_counter()
+            run(number)
+            best[j] = min(best[j], (time.perf_counter() - start) / number)
+    return best

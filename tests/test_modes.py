@@ -54,25 +54,45 @@ def paper_basis_determinant(beta, boundary):
     return mpmath.det(mpmath.matrix(root + tip))
 
 
+def extended_precision_root(boundary, beta):
+    """The root of `paper_basis_determinant` next to `beta`, good to 30+ digits, checked.
+
+    The paper's basis cancels terms growing like e^beta, losing about
+    beta / ln 10 digits: at a fixed 50 digits the determinant is exactly 0
+    at the double-precision roots from mode ~25 on, and findroot returns its
+    start unchanged (a check that could not fail).  So the precision is 40
+    digits above that loss, the determinant must change sign within 1e-25
+    of the root, and a solve 30 digits higher must agree to 1e-30.
+    """
+    digits = 40 + math.ceil(beta / math.log(10))
+    roots = []
+    for dps in (digits, digits + 30):
+        with mpmath.workdps(dps):
+            def det(x):
+                return paper_basis_determinant(x, boundary)
+            root = mpmath.findroot(det, mpmath.mpf(beta), verify=False)
+            delta = abs(root) * mpmath.mpf(10) ** -25
+            assert det(root - delta) * det(root + delta) < 0, (boundary.family, beta, dps)
+            roots.append(root)
+    with mpmath.workdps(digits + 30):
+        assert abs(roots[0] / roots[1] - 1) < mpmath.mpf(10) ** -30, (boundary.family, beta)
+    return float(roots[1])
+
+
 @pytest.mark.parametrize("family", ["symmetric", "antisymmetric"])
 def test_high_modes_exact_in_extended_precision(family):
-    """Modes 1 to 10, 50 and 100 of each family solve the paper-basis equation in 50 digits.
+    """Modes 1 to 10, 50 and 100 of each family solve the paper-basis equation (1e-14).
 
     (Table 2 agrees only to 1 %, the paper's own deviation: modes 1-10 are
-    checked here to 1e-13.)"""
+    checked here.)"""
     sat = Satellite.ats_d()
     modes = natural_modes(sat, 200)
     boundary = boom_boundary(sat, family)
     roots = modes.lambda_L0[modes.family == family]
     assert roots.size >= 100
-    mpmath.mp.dps = 50
-    try:
-        for k in (*range(1, 11), 50, 100):
-            beta = roots[k - 1]
-            reference = mpmath.findroot(lambda x: paper_basis_determinant(x, boundary), mpmath.mpf(beta))
-            assert beta == pytest.approx(float(reference), rel=1e-13), k
-    finally:
-        mpmath.mp.dps = 15
+    for k in (*range(1, 11), 50, 100):
+        beta = roots[k - 1]
+        assert beta == pytest.approx(extended_precision_root(boundary, beta), rel=1e-14), k
 
 
 def test_mass_orthonormality_with_rigid_modes():
