@@ -40,6 +40,7 @@ __all__ = ["LoopSpec", "SIGNALS", "ACTUATED_SIGNALS", "closed_loop_reference", "
 
 import ctypes
 import shutil
+import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -219,7 +220,13 @@ def open_fmu(path):
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"FMU not found: {path} (build the FMUs with `python -m fmu build --out DIR`)")
-    md = read_model_description(str(path))
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"{path} is not an FMU (not a zip archive); build the FMUs with "
+                         f"`python -m fmu build --out DIR`")
+    try:
+        md = read_model_description(str(path))
+    except Exception as error:              # noqa: BLE001 -- fmpy raises anything from a broken archive
+        raise ValueError(f"{path}: not a readable FMU: {error}") from None
     if md.coSimulation is None:
         raise ValueError(f"{path.name} is not a co-simulation FMU")
     return LoadedFmu(path, md, extract(str(path)), {v.name: v for v in md.modelVariables})

@@ -236,10 +236,11 @@ def _check_stations(stations, satellite, label):
             low, high = 0.0, satellite.boom_length
             what = "z from the root of the boom: [0, L0]"
         value = _real(position)
-        if value is None or not (math.isfinite(value) and low <= value <= high):
+        slack = 1e-12 * high                    # a tip typed as R + L0 may differ by an ulp
+        if value is None or not (math.isfinite(value) and low - slack <= value <= high + slack):
             problem = "off the satellite" if value is not None and math.isfinite(value) else "not a finite number"
             raise ValueError(f"{where}: position {position!r} is {problem}: accepted range is "
-                             f"[{low!r}, {high!r}] m ({what}, in m)")
+                             f"[{low:.12g}, {high:.12g}] m ({what}, in m)")
     return stations
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 #: what `scenario_main` returns for an expected failure: bad input, or the environment (disk, permissions)
 EXIT_BAD_INPUT = 2
 EXIT_ENVIRONMENT = 1
+EXIT_INTERRUPTED = 130                          # 128 + SIGINT, as a shell reports it
 
 RUN_EPILOG = ("Every option is checked before any work: a bad one is reported in one line, exit status 2 "
               "(1 when the system refuses, e.g. an unwritable folder).")
@@ -47,8 +48,9 @@ def scenario_main(main):
     """Wrap a scenario's ``main(argv)``: an expected failure is one line on stderr, never a traceback.
 
     ValueError means bad input (exit status 2), OSError the environment
-    (exit status 1: an unwritable disk, a missing permission).  Anything else
-    is a bug and keeps its traceback.
+    (exit status 1: an unwritable disk, a missing permission), Ctrl-C
+    "interrupted" (exit status 130).  Anything else is a bug and keeps its
+    traceback.
     """
     @functools.wraps(main)
     def wrapper(argv=None):
@@ -60,6 +62,9 @@ def scenario_main(main):
         except OSError as error:
             print(f"error: {one_line(error)}", file=sys.stderr)
             return EXIT_ENVIRONMENT
+        except KeyboardInterrupt:              # Ctrl-C: --out is left as it was (OutputFolder)
+            print("error: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
     return wrapper
 
 
@@ -225,10 +230,7 @@ class OutputFolder:
         for path in sorted(old, key=results_last, reverse=True):
             path.unlink()
         for entry in sorted(self._staging.iterdir(), key=results_last):
-            target = self.path / entry.name
-            if target.is_dir() and not target.is_symlink():
-                shutil.rmtree(target)          # a folder the run rebuilt, e.g. closed_loop_fmu's fmus/
-            os.replace(entry, target)
+            _move_into(entry, self.path / entry.name)
 
     def _remove_created(self):
         for folder in self._created:           # deepest first; stop at the first that is not empty
@@ -236,6 +238,19 @@ class OutputFolder:
                 folder.rmdir()
             except OSError:
                 break
+
+
+def _move_into(entry, target):
+    """Move `entry` to `target`; a folder the run rebuilt (closed_loop_fmu's fmus/) is merged file by file,
+    replacing the files it wrote again and keeping the user's other files there."""
+    if entry.is_dir() and target.is_dir() and not target.is_symlink():
+        for child in entry.iterdir():
+            _move_into(child, target / child.name)
+        entry.rmdir()
+        return
+    if target.is_dir() and not target.is_symlink():
+        shutil.rmtree(target)              # a folder where the run writes a file of that name
+    os.replace(entry, target)
 
 
 def _missing_folders(path):

@@ -145,16 +145,22 @@ def frequency_grid(system, band=None, points=1000):
     return grid
 
 
-def check_frequencies(omega):
-    """`omega` as a 1-D float array of finite frequencies > 0 (rad/s), at most MAX_FREQUENCY_POINTS."""
+def check_frequencies(omega, limit=MAX_FREQUENCY_POINTS):
+    """`omega` as a 1-D float array of finite frequencies > 0 (rad/s), at most `limit` of them.
+
+    The default grid (`points` log-spaced plus every modal frequency, its
+    half-power points and anti-resonances) may hold more than
+    MAX_FREQUENCY_POINTS; it is checked with ``limit=None``, the response's
+    size being bounded by MAX_RESPONSE_VALUES.
+    """
     try:
         omega = np.asarray(omega, float)
     except (TypeError, ValueError):
         raise ValueError(f"omega must be a 1-D array of finite frequencies > 0 rad/s, got {omega!r}") from None
     if omega.ndim != 1 or omega.size == 0 or np.any(~np.isfinite(omega)) or np.any(omega <= 0):
         raise ValueError("omega must be a non-empty 1-D array of finite frequencies > 0 rad/s")
-    if omega.size > MAX_FREQUENCY_POINTS:
-        raise ValueError(f"omega has {omega.size} frequencies, more than {MAX_FREQUENCY_POINTS} "
+    if limit is not None and omega.size > limit:
+        raise ValueError(f"omega has {omega.size} frequencies, more than {limit} "
                          f"(statespace.limits.MAX_FREQUENCY_POINTS)")
     return omega
 
@@ -186,9 +192,8 @@ def frequency_response(system, omega=None, band=None, points=1000):
     (7, 3)
     """
     check_modal_plant(system)
-    if omega is None:
-        omega = frequency_grid(system, band, points)
-    omega = check_frequencies(omega)
+    omega = check_frequencies(frequency_grid(system, band, points), limit=None) if omega is None \
+        else check_frequencies(omega)
     pairs = system.noutputs * system.ninputs
     if pairs * omega.size > MAX_RESPONSE_VALUES:
         raise ValueError(f"omega: {omega.size} frequencies x {pairs} input/output pairs is more than the "

@@ -23,6 +23,9 @@ MAX_SIMULATION_STEPS : int
     at 1 s, 11.6 days at 0.1 s; each recorded signal takes 80 MB).
 MAX_STATIONS : int
     Named output stations of one plant or FMU.
+MAX_SATELLITE_FILE_BYTES : int
+    Size of a satellite description file (1 MiB; a real one has a few
+    hundred bytes).
 MAX_HARMONICS : int
     Fourier harmonics of one periodic forcing (1e5: the response over a
     period then costs modes x harmonics x samples operations).
@@ -34,7 +37,7 @@ MAX_ELEMENTS_PER_BOOM : int
 
 __all__ = ["MAX_MODES", "MAX_MODE_SET", "MAX_FREQUENCY_POINTS", "MAX_RESPONSE_VALUES", "MAX_SIMULATION_STEPS",
            "MAX_STATIONS", "MAX_ELEMENTS_PER_BOOM",
-           "MAX_HARMONICS"]
+           "MAX_HARMONICS", "MAX_SATELLITE_FILE_BYTES"]
 
 MAX_MODES = 2000
 MAX_MODE_SET = 10_000
@@ -44,4 +47,5 @@ MAX_SIMULATION_STEPS = 10_000_000
 MAX_STATIONS = 100
 MAX_ELEMENTS_PER_BOOM = 2000
 MAX_HARMONICS = 100_000
+MAX_SATELLITE_FILE_BYTES = 1 << 20
 

@@ -158,8 +158,9 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     pair = plant_system[o, i]
     if omega is None:
         base = frequency_grid(plant_system, band, points=4000)
-        omega = np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])]))
-    omega = check_frequencies(omega)
+        omega = check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])), limit=None)
+    else:
+        omega = check_frequencies(omega)
 
     def loop_at(w):
         w = np.atleast_1d(np.asarray(w, float))

@@ -22,7 +22,7 @@ __all__ = ["plant", "modal_parameters", "check_modal_plant", "modes_below", "Sta
 
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import control
 import numpy as np
@@ -102,7 +102,7 @@ def modes_below(satellite, omega_rad_s):
 
 
 def _check_stations(satellite, stations):
-    """`stations` as a tuple of `Station`, each on the satellite, with distinct names."""
+    """`stations` as a tuple of `Station`, each on the satellite (clipped to it within 1e-12), with distinct names."""
     if isinstance(stations, (str, bytes, Station)):
         raise ValueError(f"stations must be a sequence of Station, got {stations!r}")
     try:
@@ -112,7 +112,7 @@ def _check_stations(satellite, stations):
     if len(stations) > MAX_STATIONS:
         raise ValueError(f"stations: at most {MAX_STATIONS} stations (statespace.limits.MAX_STATIONS), "
                          f"got {len(stations)}")
-    seen = set()
+    seen, checked = set(), []
     half = satellite.body_radius + satellite.boom_length
     length = satellite.unit_system.length
     for station in stations:
@@ -125,10 +125,13 @@ def _check_stations(satellite, stations):
             low, high, what = -half, half, "u from the centre of mass"
         else:
             low, high, what = 0.0, satellite.boom_length, "z from the boom root"
-        if not low <= station.position <= high:
+        # a tip typed as R + L0 may differ from the sum computed here by an ulp
+        slack = 1e-12 * high
+        if not low - slack <= station.position <= high + slack:
             raise ValueError(f"station {station.name!r}: position = {station.position!r} {length} is "
                              f"off the satellite: accepted range is [{low:g}, {high:g}] {length} ({what})")
-    return stations
+        checked.append(replace(station, position=min(max(station.position, low), high)))
+    return tuple(checked)
 
 
 def _output_rows(modes, stations):
@@ -206,6 +209,8 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
     (16, ['torque', 'force', 'thruster'])
     """
     check_satellite(satellite)
+    if not isinstance(static_correction, (bool, np.bool_)):
+        raise ValueError(f"static_correction must be True or False, got {static_correction!r}")
     if not isinstance(name, str) or not name:
         raise ValueError(f"name must be a non-empty string, got {name!r}")
     stations = _check_stations(satellite, stations)

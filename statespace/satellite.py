@@ -11,10 +11,12 @@ the satellite's own unit system (``"US"``: slug, ft, lb, s as in the paper;
 __all__ = ["Satellite", "SatelliteRatios"]
 
 import math
+import stat
 import tomllib
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
+from .limits import MAX_SATELLITE_FILE_BYTES
 from .units import SI, unit_system
 from .validation import positive_number
 
@@ -208,6 +210,13 @@ class Satellite:
             raise ValueError(f"path must be a file name (str or Path), got {path!r}")
         path = Path(path)
         try:
+            info = path.stat()
+            if stat.S_ISREG(info.st_mode) and info.st_size > MAX_SATELLITE_FILE_BYTES:
+                raise ValueError(f"satellite file {path} has {info.st_size} bytes, more than the "
+                                 f"{MAX_SATELLITE_FILE_BYTES} a satellite description may have")
+            if not stat.S_ISREG(info.st_mode) and not stat.S_ISDIR(info.st_mode):
+                # a FIFO would block and /dev/zero never end
+                raise ValueError(f"satellite file {path} is not a regular file")
             with path.open("rb") as handle:
                 document = tomllib.load(handle)
         except FileNotFoundError:

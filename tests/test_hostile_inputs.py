@@ -314,14 +314,26 @@ def test_failure_keeps_a_created_folder_someone_else_filled(tmp_path):
     assert not out.exists() and (tmp_path / "a" / "other.txt").exists()
 
 
-def test_a_rebuilt_subfolder_replaces_the_old_one(tmp_path):
+def test_a_rebuilt_subfolder_replaces_its_files_and_keeps_the_users(tmp_path):
+    """closed_loop_fmu rebuilds OUT/fmus: its FMUs are replaced, a user's notes there stay."""
     out = tmp_path / "out"
     (out / "fmus").mkdir(parents=True)
-    (out / "fmus" / "old.fmu").write_text("old")
+    (out / "fmus" / "flexsat_plant.fmu").write_text("old")
+    (out / "fmus" / "my_notes.txt").write_text("mine")
     with common.OutputFolder(out, OWNED) as staging:
         (staging / "fmus").mkdir()
-        (staging / "fmus" / "new.fmu").write_text("new")
-    assert [p.name for p in (out / "fmus").iterdir()] == ["new.fmu"]
+        (staging / "fmus" / "flexsat_plant.fmu").write_text("new")
+    assert sorted(p.name for p in (out / "fmus").iterdir()) == ["flexsat_plant.fmu", "my_notes.txt"]
+    assert (out / "fmus" / "flexsat_plant.fmu").read_text() == "new"
+    assert (out / "fmus" / "my_notes.txt").read_text() == "mine"
+
+
+def test_ctrl_c_is_one_line_with_the_shell_status(capsys):
+    @common.scenario_main
+    def interrupted(argv=None):
+        raise KeyboardInterrupt
+    assert interrupted([]) == 130
+    assert capsys.readouterr().err == "error: interrupted\n"
 
 
 def test_unwritable_folder_is_an_environment_error_naming_out():

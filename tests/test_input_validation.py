@@ -199,3 +199,51 @@ def test_frequency_response_stays_finite_for_a_vanishing_damping():
     driven = np.abs(c * b) > 0                        # the antisymmetric mode; the symmetric one is not driven
     assert driven.sum() == 1
     np.testing.assert_allclose(peak[driven], np.abs(c * b)[driven] / (2e-300 * w_n[driven]**2), rtol=1e-6)
+
+
+# -- found by an adversarial review --------------------------------------------------------------
+
+def test_a_satellite_file_that_is_not_a_regular_file_or_too_large_is_refused(tmp_path):
+    import os
+    with pytest.raises(ValueError, match="/dev/zero is not a regular file"):
+        Satellite.from_toml("/dev/zero")             # would read forever
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(ValueError, match="pipe.toml is not a regular file"):
+        Satellite.from_toml(fifo)                    # would block
+    big = tmp_path / "big.toml"
+    big.write_bytes(b"# " + b"x" * (1 << 20) + b"\n")
+    with pytest.raises(ValueError, match="more than the 1048576 a satellite description may have"):
+        Satellite.from_toml(big)
+
+
+@pytest.mark.parametrize("radius, length", [(0.1, 0.7), (2.2, 10.1), (0.3, 0.6)])
+def test_a_tip_station_typed_as_a_decimal_is_on_the_satellite(radius, length):
+    """0.1 + 0.7 = 0.7999999999999999: a user's 0.8 is the tip, not off the satellite."""
+    typed = round(radius + length, 10)
+    sat = si_satellite(radius, length)
+    g = plant(sat, modes=2, stations=[Station("tip_1", "displacement", typed),
+                                      Station("tip_2", "displacement", -typed),
+                                      Station("m_tip", "bending_moment", length)])
+    c = np.asarray(g.C)[:, 0::2]
+    expected = natural_modes(sat, 2).boom_displacement([length], boom=1)[:, 0]
+    np.testing.assert_allclose(c[g.output_labels.index("tip_1"), 2:], expected, rtol=1e-9)
+
+
+def test_the_largest_documented_point_count_is_accepted():
+    g = plant(ATS_D, modes=2)["attitude", "torque"]
+    response = frequency_response(g, points=MAX_FREQUENCY_POINTS)
+    assert response.omega.size > MAX_FREQUENCY_POINTS       # the modal points come on top
+
+
+def test_static_correction_must_be_a_boolean():
+    with pytest.raises(ValueError, match="static_correction must be True or False, got 'no'"):
+        plant(ATS_D, modes=2, static_correction="no")
+
+
+def test_a_file_that_is_not_an_fmu_is_a_named_error(tmp_path):
+    from fmu.master import open_fmu
+    path = tmp_path / "flexsat_plant.fmu"
+    path.write_text("not a zip")
+    with pytest.raises(ValueError, match="is not an FMU \\(not a zip archive\\)"):
+        open_fmu(path)

@@ -10,8 +10,9 @@ damping ratio ``zeta`` (default 1e-3).  Inputs ``torque`` (N m), ``force``
 
 The plant is built in ``exit_initialization_mode`` with `statespace.plant`
 (invalid parameters: an fmi2Error naming the parameter).  ``do_step`` is the
-exact zero-order-hold update of `statespace.discretize` for inputs held over
-the step, cached per step size, so one large communication step equals many
+exact zero-order-hold update of `statespace.discretization.zoh_blocks` (the
+blocks of `statespace.discretize`), mode by mode, for inputs held over the
+step, cached per step size, so one large communication step equals many
 small ones.  The outputs are C x (D = 0: no direct feed-through), computed
 after each step; the state starts at rest, so the outputs read 0 in
 initialization mode.  The FMU state (get/set/serialize) holds the modal
@@ -42,6 +43,8 @@ support = _bundled("flexsat_fmu_support")
 statespace = _bundled("statespace")
 signals = _bundled("statespace.signals")
 limits = _bundled("statespace.limits")
+discretization = _bundled("statespace.discretization")
+plant_module = _bundled("statespace.plant")
 Variable = support.Variable
 
 MODEL = "FlexsatPlant"
@@ -95,7 +98,8 @@ class FlexsatPlant(Fmi2Slave):
         self.c = None
         self.x = None                   # modal state (q_j, dq_j/dt pairs), None before initialization
         self.y = np.zeros(len(OUTPUT_NAMES))
-        self._cache = OrderedDict()     # step size (s) -> (Ad, Bd)
+        self._cache = OrderedDict()     # step size (s) -> the modal update over it (see step_matrices)
+        self._modal = None              # (omega, zeta, B on the velocities) of the plant
         self._output_index = {name: k for k, name in enumerate(OUTPUT_NAMES)}
         support.init_slave(self, VARIABLES, self._output)
 
@@ -115,10 +119,14 @@ class FlexsatPlant(Fmi2Slave):
     @support.guarded(default=lambda t, h: False)
     def do_step(self, current_time, step_size):
         t, h = support.check_step(self, current_time, step_size)
-        ad, bd = self.step_matrices(h)
+        phi, gamma_b_position, gamma_b_velocity = self.step_matrices(h)
         u = np.array([self.values[name] for name in INPUT_NAMES])
+        q, v = self.x[0::2], self.x[1::2]
+        x = np.empty_like(self.x)
         with np.errstate(over="ignore", invalid="ignore"):      # checked below
-            x = ad @ self.x + bd @ u
+            # mode by mode (cost and memory linear in the modes, as statespace.ModalStepper)
+            x[0::2] = phi[:, 0, 0] * q + phi[:, 0, 1] * v + gamma_b_position @ u
+            x[1::2] = phi[:, 1, 0] * q + phi[:, 1, 1] * v + gamma_b_velocity @ u
             y = self.c @ x
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
             inputs = ", ".join(f"{name} = {self.values[name]!r}" for name in INPUT_NAMES)
@@ -152,23 +160,28 @@ class FlexsatPlant(Fmi2Slave):
         self.system = build_plant(self.values)
         self.built_from = parameters
         self.c = np.ascontiguousarray(self.system.C, dtype=float)
+        omega, zeta = plant_module.modal_parameters(self.system)
+        self._modal = (omega, zeta, np.asarray(self.system.B, dtype=float)[1::2])
         self._cache.clear()
 
     def step_matrices(self, h):
-        """Ad = e^{A h}, Bd = (int_0^h e^{A s} ds) B of the exact zero-order hold (cached per h).
+        """The exact zero-order-hold update over `h` of each mode (cached per h).
 
-        ValueError names the step size if they are not finite.
+        Returns (phi, gamma b on q, gamma b on dq/dt) of
+        `statespace.discretization.zoh_blocks`, shapes (n, 2, 2), (n, inputs),
+        (n, inputs): memory linear in the modes, where the dense e^{A h} of
+        2000 modes would take 128 MB per step size.  ValueError names the
+        step size if they are not finite.
         """
         found = self._cache.get(h)
         if found is None:
+            omega, zeta, b = self._modal
             try:
-                with np.errstate(over="ignore", invalid="ignore"):
-                    discrete = statespace.discretize(self.system, h)
-                found = (np.ascontiguousarray(discrete.A, dtype=float),
-                         np.ascontiguousarray(discrete.B, dtype=float))
-                problem = None if np.all(np.isfinite(found[0])) and np.all(np.isfinite(found[1])) \
-                    else "e^(A h) or its input integral is not finite"
-            except ValueError as error:             # statespace.discretize refuses an overflowing step
+                phi, gamma = discretization.zoh_blocks(omega, zeta, h)
+                found = (phi, gamma[:, 0:1] * b, gamma[:, 1:2] * b)
+                problem = None if all(np.all(np.isfinite(part)) for part in found) \
+                    else "its input integral is not finite"
+            except ValueError as error:             # zoh_blocks refuses an overflowing step
                 problem = str(error)
             if problem is not None:
                 raise ValueError(f"fmi2DoStep: communicationStepSize = {h!r} s is too large: the exact "
