@@ -101,7 +101,9 @@ def real_list(low, high, low_open=False, high_open=False, most=20):
     item = real(low, high, low_open, high_open)
 
     def parse(text):
-        parts = [part.strip() for part in text.split(",") if part.strip()]
+        parts = [part.strip() for part in text.split(",")]
+        if "" in parts:
+            raise argparse.ArgumentTypeError(f"has an empty value in {text!r} (comma-separated numbers)")
         if not 1 <= len(parts) <= most:
             raise argparse.ArgumentTypeError(
                 f"must be 1 to {most} comma-separated numbers, got {len(parts)} in {text!r}")

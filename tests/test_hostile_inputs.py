@@ -114,7 +114,7 @@ def numeric(entry, option, values, names=None):
 CASES = [
     # -- numbers out of range, 0, negative, NaN, inf, 1e300, wrong types: each option at least once
     *numeric("ats_d_thruster", "--zeta", ["0", "nan"]),
-    *numeric("ats_d_thruster", "--sweep-zeta", ["abc", "1e-3,inf"]),
+    *numeric("ats_d_thruster", "--sweep-zeta", ["abc", "1e-3,inf", "1e-3,,1e-4"]),
     *numeric("ats_d_thruster", "--modes", ["100000", "2.5"]),
     *numeric("ats_d_thruster", "--model-modes", ["5"]),
     *numeric("bode_analysis", "--zeta", ["0", "1e300"]),
