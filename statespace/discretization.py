@@ -15,6 +15,8 @@ keeps full precision.  Every simulator of the project uses this function.
 
 __all__ = ["discretize", "zoh_blocks", "ModalStepper"]
 
+import math
+
 import control
 import numpy as np
 
@@ -22,12 +24,16 @@ from .plant import check_modal_plant, modal_parameters
 from .validation import positive_number
 
 
+#: 1 - e^-a (1 + a) = sum_{n >= 2} (-1)^n (n - 1) a^n / n!; to a^16 the rest is below 1e-17 relative for a < 0.1
+_SERIES = [(n, (-1)**n * (n - 1) / math.factorial(n)) for n in range(2, 17)]
+
+
 def _one_minus_exp_times_one_plus(a):
     """1 - exp(-a) (1 + a), for a >= 0, without cancellation."""
     a = np.asarray(a, float)
     small = a < 0.1
     s = np.where(small, a, 0.0)
-    series = s**2 / 2 - s**3 / 3 + s**4 / 8 - s**5 / 30 + s**6 / 144 - s**7 / 840
+    series = sum(coefficient * s**n for n, coefficient in _SERIES)
     return np.where(small, series, -np.expm1(-a) - a * np.exp(-a))
 
 
@@ -147,6 +153,8 @@ class ModalStepper:
 
     def __init__(self, system, dt):
         check_modal_plant(system)
+        if np.any(np.asarray(system.B, float)[0::2] != 0):
+            raise ValueError("B must act on the velocity states only (the plant's modal form)")
         omega, zeta = modal_parameters(system)
         self.phi, gamma = zoh_blocks(omega, zeta, dt)
         b = np.asarray(system.B, float)[1::2]            # (modes, inputs)

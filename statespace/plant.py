@@ -299,6 +299,9 @@ def modal_parameters(system):
         raise ValueError("A is not in modal form: blocks [[0, 1], [-w^2, -2 zeta w]] on the diagonal")
     omega = np.sqrt(-a[1::2, 0::2].diagonal())
     two_zeta_omega = -a[1::2, 1::2].diagonal()
+    if np.any((omega == 0) & (two_zeta_omega != 0)):
+        raise ValueError("A has a block [[0, 1], [0, -c]] with c != 0 (damping without stiffness): not a "
+                         "rigid-body mode of the plant's modal form")
     with np.errstate(divide="ignore", invalid="ignore"):
         zeta = np.where(omega > 0, two_zeta_omega / (2 * omega), 0.0)
     return omega, zeta

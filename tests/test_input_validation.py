@@ -247,3 +247,29 @@ def test_a_file_that_is_not_an_fmu_is_a_named_error(tmp_path):
     path.write_text("not a zip")
     with pytest.raises(ValueError, match="is not an FMU \\(not a zip archive\\)"):
         open_fmu(path)
+
+
+def test_a_damped_block_without_stiffness_is_not_taken_for_a_rigid_mode():
+    """[[0, 1], [0, -0.5]] would be stepped as [[1, h], [0, 1]] where control.c2d gives e^-0.5 decay."""
+    import control
+    g = control.ss([[0.0, 1.0], [0.0, -0.5]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    with pytest.raises(ValueError, match="damping without stiffness"):
+        discretize(g, 1.0)
+
+
+def test_the_modal_stepper_refuses_an_input_on_a_position_state():
+    import control
+    from statespace.discretization import ModalStepper
+    g = control.ss([[0.0, 1.0], [-4.0, -0.4]], [[1.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    with pytest.raises(ValueError, match="B must act on the velocity states only"):
+        ModalStepper(g, 0.1)
+
+
+def test_the_zoh_series_keeps_full_precision_below_its_switch():
+    """1 - e^-a (1 + a) at a just below 0.1, against 40-digit mpmath (the a^7 series was off by 3.7e-10)."""
+    import mpmath
+    from statespace.discretization import _one_minus_exp_times_one_plus
+    a = np.array([0.01, 0.05, 0.0999, 0.09999999])
+    with mpmath.workdps(40):
+        exact = np.array([float(1 - mpmath.exp(-mpmath.mpf(x)) * (1 + mpmath.mpf(x))) for x in a])
+    np.testing.assert_allclose(_one_minus_exp_times_one_plus(a), exact, rtol=2e-15)
