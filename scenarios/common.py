@@ -101,7 +101,8 @@ def real_list(low, high, low_open=False, high_open=False, most=20):
     item = real(low, high, low_open, high_open)
 
     def parse(text):
-        parts = [part.strip() for part in text.split(",")]
+        # a trailing comma is harmless; an empty value between two others is a typo
+        parts = [part.strip() for part in text.strip().removesuffix(",").split(",")]
         if "" in parts:
             raise argparse.ArgumentTypeError(f"has an empty value in {text!r} (comma-separated numbers)")
         if not 1 <= len(parts) <= most:
