@@ -339,6 +339,12 @@ def _reduced_dynamic_stiffness(beta, boundary, split=None):
 # farther from its poles keeps the small eigenvalues above round-off.
 _SPLIT = (math.sqrt(5.0) - 1.0) / 2.0
 
+#: Below this lambda*L0 the basis cos, sin, exp(-beta xi), exp(-beta (1 - xi)) is nearly dependent
+#: and the count and the determinant lose precision: a root at 1.3e-3 (tip mass 1e12 boom masses on a
+#: clamped root) is still right to 1e-8 against the heavy-tip asymptote, one at 1.3e-5 is 2 % off,
+#: and near 4e-6 the count itself fails.  A satellite with a root below it is refused.
+SMALLEST_RESOLVED_ROOT = 1e-3
+
 
 def _pole_distance(beta):
     """|cos b - sech b| for b past the first clamped-clamped root's neighbourhood, else 1."""
@@ -514,10 +520,11 @@ def family_roots(boundary, count=None, upper=None):
     grid = 0.3 * step + step * np.arange(int(np.ceil(upper / step)) + 2)
     counts = roots_below(grid, boundary)
     while counts[0] > 0:
-        if grid[0] < 1e-6:
-            raise ValueError(f"a flexible root below lambda*L0 = 1e-6: the ratios of this satellite "
-                             f"({boundary.describe()}) are beyond what the exact solver resolves")
-        lower = grid[0] * 0.25
+        if grid[0] <= SMALLEST_RESOLVED_ROOT:
+            raise ValueError(f"a flexible root below lambda*L0 = {SMALLEST_RESOLVED_ROOT:g}: the ratios of "
+                             f"this satellite ({boundary.describe()}) are beyond what the exact solver "
+                             f"resolves (its roots lose accuracy as 1/(lambda L0)^4 below that)")
+        lower = max(grid[0] * 0.25, SMALLEST_RESOLVED_ROOT)
         grid = np.concatenate([[lower], grid])
         counts = np.concatenate([roots_below([lower], boundary), counts])
     if np.any(np.diff(counts) < 0):

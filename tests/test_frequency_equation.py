@@ -15,6 +15,7 @@ import pytest
 from scipy.optimize import brentq
 
 from statespace.frequency_equation import (
+    family_roots,
     BoomBoundary, _end_derivatives, basis_derivatives, clamped_clamped_count,
     member_dynamic_stiffness)
 from statespace.mode_shapes import basis_gram_matrix
@@ -96,3 +97,24 @@ def test_shape_derivatives_agree_with_the_basis():
                            coefficients)
         np.testing.assert_allclose(shape_derivatives(beta, coefficients, xi, order), direct,
                                    rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("tip_mass_ratio", [1e4, 1e8, 1e11])
+def test_heavy_tip_root_against_its_asymptote(tip_mass_ratio):
+    """A cantilever (clamped root) with a tip mass mu_T boom masses: w^2 = 3 EI / (L^3 m_T (1 + 33/(140 mu_T))).
+
+    The Rayleigh-Ritz result with the static tip-load shape, exact to O(1/mu_T^2); the root is
+    (3 / (mu_T + 33/140))^(1/4), down to 3e-3 at mu_T = 1e11.
+    """
+    boundary = BoomBoundary("symmetric", tip_mass_ratio=tip_mass_ratio, root_mass_ratio=np.inf)
+    expected = (3.0 / (tip_mass_ratio + 33.0 / 140.0)) ** 0.25
+    assert family_roots(boundary, 1)[0] == pytest.approx(expected, rel=1e-9 + 1.0 / tip_mass_ratio**2)
+
+
+def test_a_root_below_the_resolved_range_is_refused():
+    """mu_T = 1e14 puts the lowest root at 4.2e-4, below SMALLEST_RESOLVED_ROOT = 1e-3."""
+    from statespace.frequency_equation import SMALLEST_RESOLVED_ROOT
+    assert (3.0 / 1e14) ** 0.25 < SMALLEST_RESOLVED_ROOT
+    boundary = BoomBoundary("symmetric", tip_mass_ratio=1e14, root_mass_ratio=np.inf)
+    with pytest.raises(ValueError, match="flexible root below lambda\\*L0 = 0.001"):
+        family_roots(boundary, 1)
