@@ -936,8 +936,11 @@ def load_satellite(path, label="--satellite"):
             raise ValueError(f"{where}: not a regular file (a TOML satellite description is expected)")
     except OSError as error:
         raise ValueError(f"{where}: {error.strerror or error}") from None
+    from statespace.modes import check_satellite
     try:
-        return Satellite.from_toml(file)
+        satellite = Satellite.from_toml(file)
+        check_satellite(satellite)          # the plant FMUs take the paper's two-boom satellite
+        return satellite
     except UnicodeDecodeError as error:
         raise ValueError(f"{where}: not UTF-8 text (byte {error.object[error.start]:#04x} at offset "
                          f"{error.start}): a TOML file is UTF-8") from None

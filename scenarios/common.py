@@ -156,8 +156,11 @@ def duration_hours(dt):
 def satellite_file(text):
     """Option type: the `Satellite` read from a TOML file; the library's ValueError names the file or key."""
     from statespace import Satellite
+    from statespace.modes import check_satellite
     try:
-        return Satellite.from_toml(text)
+        satellite = Satellite.from_toml(text)
+        check_satellite(satellite)          # the scenarios take the paper's two-boom satellite
+        return satellite
     except ValueError as error:
         raise argparse.ArgumentTypeError(one_line(error)) from None
 

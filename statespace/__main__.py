@@ -1,6 +1,6 @@
 """Command line: ``python -m statespace modes ...`` and ``python -m statespace plot ...``.
 
-A thin layer over `Satellite` and `natural_modes`.  Every option is checked
+A thin layer over `Satellite` (both schemas of a satellite file) and `natural_modes`.  Every option is checked
 while it is parsed, before any work; an error is reported in one line on
 stderr, exit status 2 for bad input (ValueError) and 1 when the system
 refuses (OSError, e.g. an unwritable folder), never with a traceback.
@@ -13,9 +13,12 @@ import os
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .limits import MAX_MODES
 from .modes import natural_modes
 from .satellite import Satellite
+from .units import unit_system
 
 PRESETS = {"ats-d": Satellite.ats_d}
 #: modes one figure of ``plot`` holds: a row of 1.6 in each, so 50 rows make a figure 80 in tall
@@ -87,13 +90,18 @@ def _add_satellite_options(parser, most):
                         help=f"number of flexible modes, 1 to {most} (default: 10)")
 
 
+def _general(satellite):
+    return not isinstance(satellite, Satellite)
+
+
 def _save_atomically(modes, path):
     """Plot into a temporary file beside `path`, then rename it: `path` is whole or untouched."""
-    from .plotting import plot_mode_shapes
+    from .plotting import plot_general_mode_shapes, plot_mode_shapes
+    plot = plot_general_mode_shapes if _general(modes.satellite) else plot_mode_shapes
     temporary = path.parent / f".{path.stem}.{os.getpid()}.partial{path.suffix}"
     try:
         try:
-            plot_mode_shapes(modes, temporary)
+            plot(modes, temporary)
             os.replace(temporary, path)
         except OSError as error:
             raise OSError(f"--out {path}: cannot write the figure: {error.strerror or error}") from None
@@ -114,15 +122,63 @@ def modes_table(satellite, modes):
         f"Is/IB = {r.body_to_boom_pair_inertia:.6g}  R* = {r.radius_ratio:.6g}",
         "  shapes normalized to generalized mass 1 over the whole system",
         "",
-        f"{'n':>4} {'family':<14} {'lambda*L0':>12} {'omega rad/s':>13} {'period s':>12} "
+        f"{'n':>4} {'family':<14} {'lambda*L0':>12} {'omega rad/s':>13} {'freq. Hz':>12} {'period s':>12} "
         f"{'hub transl.':>12} {'hub rot.':>12} {'tip defl.':>12} {'root moment':>12}",
     ]
     for m in modes:
         lines.append(
-            f"{m.n:>4} {m.family:<14} {m.lambda_L0:>12.7f} {m.omega_rad_s:>13.6g} "
+            f"{m.n:>4} {m.family:<14} {m.lambda_L0:>12.7f} {m.omega_rad_s:>13.6g} {m.frequency_hz:>12.6g} "
             f"{m.period_s:>12.6g} {m.hub_translation:>12.4e} {m.hub_rotation:>12.4e} "
             f"{m.tip_deflection:>12.4e} {m.root_bending_moment:>12.4e}")
     return "\n".join(lines)
+
+
+def _vector(values, digits=6):
+    return "(" + ", ".join(f"{v:.{digits}g}" for v in values) + ")"
+
+
+def general_modes_table(satellite, modes):
+    """The readable table printed by ``modes`` for a satellite of the general schema."""
+    u = unit_system(satellite.units)
+    moments = np.linalg.eigvalsh(np.asarray(satellite.inertia_about_centre_of_mass, float))
+    lines = [
+        f"{satellite.name} ({u.name} units): a rigid body and {len(satellite.booms)} booms",
+        f"  total mass {satellite.total_mass:.6g} {u.mass}, centre of mass "
+        f"{_vector(satellite.centre_of_mass)} {u.length}",
+        f"  principal moments of inertia about the centre of mass {_vector(moments)} {u.inertia}",
+        "  6 rigid-body modes; shapes normalized to generalized mass 1 over the whole system;",
+        "  effective mass and inertia: the booms' share of each mode (see docs/model.md)",
+        "",
+        f"{'n':>4} {'omega rad/s':>13} {'freq. Hz':>12} {'period s':>12} "
+        f"{'eff. mass x':>12} {'y':>10} {'z':>10} {'eff. inertia x':>15} {'y':>10} {'z':>10}",
+    ]
+    for m in modes:
+        em, ei = m.effective_mass, m.effective_inertia
+        lines.append(
+            f"{m.n:>4} {m.omega_rad_s:>13.7g} {m.frequency_hz:>12.6g} {m.period_s:>12.6g} "
+            f"{em[0]:>12.4e} {em[1]:>10.3e} {em[2]:>10.3e} {ei[0]:>15.4e} {ei[1]:>10.3e} {ei[2]:>10.3e}")
+    return "\n".join(lines)
+
+
+def general_modes_json(satellite, modes):
+    """The JSON document printed by ``modes --json`` for a satellite of the general schema."""
+    rigid = modes.rigid_body_modes
+    return {
+        "satellite": satellite.as_dict(),
+        "units": satellite.units,
+        "total_mass": satellite.total_mass,
+        "centre_of_mass": [float(c) for c in satellite.centre_of_mass],
+        "inertia_about_centre_of_mass": np.asarray(satellite.inertia_about_centre_of_mass, float).tolist(),
+        "normalization": "generalized mass 1 over body, booms and tip bodies",
+        "rigid_body_modes": [
+            {"label": m.label, "omega_rad_s": 0.0, "body": m.body.tolist()} for m in rigid],
+        "modes": [
+            {"n": m.n, "omega_rad_s": m.omega_rad_s, "frequency_hz": m.frequency_hz,
+             "period_s": m.period_s, "effective_mass": m.effective_mass.tolist(),
+             "effective_inertia": m.effective_inertia.tolist(), "body": m.body.tolist()}
+            for m in modes
+        ],
+    }
 
 
 def modes_json(satellite, modes):
@@ -136,7 +192,7 @@ def modes_json(satellite, modes):
         "normalization": "generalized mass 1 over booms, tips and body",
         "modes": [
             {"n": m.n, "family": m.family, "lambda_L0": m.lambda_L0,
-             "omega_rad_s": m.omega_rad_s, "period_s": m.period_s,
+             "omega_rad_s": m.omega_rad_s, "frequency_hz": m.frequency_hz, "period_s": m.period_s,
              "hub_translation": m.hub_translation, "hub_rotation": m.hub_rotation,
              "tip_deflection": m.tip_deflection,
              "root_bending_moment": m.root_bending_moment}
@@ -148,7 +204,8 @@ def modes_json(satellite, modes):
 def main(argv=None):
     parser = _OneLineParser(
         prog="python -m statespace",
-        description="Exact natural modes of a symmetric double-beam satellite (Frisch 1968).")
+        description="Exact natural modes of a satellite with flexible booms: the symmetric double-beam "
+                    "satellite of Frisch (1968) or any rigid body with booms in three dimensions.")
     commands = parser.add_subparsers(dest="command", required=True)
     modes_parser = commands.add_parser("modes", help="print the natural modes")
     _add_satellite_options(modes_parser, MAX_MODES)
@@ -163,10 +220,12 @@ def main(argv=None):
         satellite = _satellite(args)
         modes = natural_modes(satellite, args.count)
         if args.command == "modes":
+            general = _general(satellite)
             if args.json:
-                print(json.dumps(modes_json(satellite, modes), indent=2))
+                document = (general_modes_json if general else modes_json)(satellite, modes)
+                print(json.dumps(document, indent=2))
             else:
-                print(modes_table(satellite, modes))
+                print((general_modes_table if general else modes_table)(satellite, modes))
         else:
             _save_atomically(modes, args.out)
             print(f"wrote {args.out}")

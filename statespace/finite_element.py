@@ -32,7 +32,7 @@ eigenvalue is then refined by its Rayleigh quotient, with the strain energy
 summed element by element as EI times the integral of the squared curvature
 (a sum of positive terms): the assembled quadratic form ``x^T K x`` loses
 about ``eps (L0/h)^4`` of relative precision to cancellation for the nearly
-rigid lowest mode (see shared/docs/model.md, "Numerics that matter here").
+rigid lowest mode (docs/model.md).
 
 The flexible eigenvectors are made exactly M-orthogonal to the two rigid
 motions (known exactly: every mesh represents them without error) before

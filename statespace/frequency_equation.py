@@ -2,7 +2,7 @@
 
 Every natural mode of the symmetric double-beam system is symmetric or
 antisymmetric, and each family is the eigenproblem of ONE boom with its own
-root conditions (Frisch 1968, Eqs. 2.4-2.16; restated in shared/docs/model.md).
+root conditions (Frisch 1968, Eqs. 2.4-2.16; restated in docs/model.md).
 This module holds the pure kernels, in the dimensionless coordinate
 xi = z / L0 and the dimensionless root beta = lambda * L0:
 

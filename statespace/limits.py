@@ -29,6 +29,9 @@ MAX_SATELLITE_FILE_BYTES : int
 MAX_HARMONICS : int
     Fourier harmonics of one periodic forcing (1e5: the response over a
     period then costs modes x harmonics x samples operations).
+MAX_BOOMS : int
+    Booms of one satellite of the general schema (100: the exact solver's
+    cost and the assembled matrices grow with the boom count).
 MAX_ELEMENTS_PER_BOOM : int
     Beam elements per boom of the finite-element model (2000 take 1-2 s;
     at 10,000 its stiffness matrix is too ill conditioned to resolve the
@@ -36,7 +39,7 @@ MAX_ELEMENTS_PER_BOOM : int
 """
 
 __all__ = ["MAX_MODES", "MAX_MODE_SET", "MAX_FREQUENCY_POINTS", "MAX_RESPONSE_VALUES", "MAX_SIMULATION_STEPS",
-           "MAX_STATIONS", "MAX_ELEMENTS_PER_BOOM",
+           "MAX_STATIONS", "MAX_ELEMENTS_PER_BOOM", "MAX_BOOMS",
            "MAX_HARMONICS", "MAX_SATELLITE_FILE_BYTES"]
 
 MAX_MODES = 2000
@@ -46,6 +49,7 @@ MAX_RESPONSE_VALUES = 20_000_000
 MAX_SIMULATION_STEPS = 10_000_000
 MAX_STATIONS = 100
 MAX_ELEMENTS_PER_BOOM = 2000
+MAX_BOOMS = 100
 MAX_HARMONICS = 100_000
 MAX_SATELLITE_FILE_BYTES = 1 << 20
 

@@ -64,6 +64,8 @@ class NaturalModes:
         Dimensionless root lambda * L0 (0 for rigid modes).
     omega_rad_s : ndarray, shape (N,)
         Natural frequency (rad/s).
+    frequency_hz : ndarray, shape (N,)
+        Natural frequency omega / (2 pi) (Hz).
     period_s : ndarray, shape (N,)
         Natural period 2 pi / omega (s); inf for rigid modes.
 
@@ -81,6 +83,7 @@ class NaturalModes:
         # rotation) amplitude in column 0
         self._coefficients = np.asarray(coefficients, float).reshape(-1, 4)
         self.omega_rad_s = self.lambda_L0**2 * satellite.frequency_scale
+        self.frequency_hz = self.omega_rad_s / (2 * np.pi)
         with np.errstate(divide="ignore"):
             self.period_s = 2 * np.pi / self.omega_rad_s
 
@@ -272,6 +275,7 @@ class Mode:
     family = property(lambda self: str(self._modes.family[0]), doc="Mode family.")
     lambda_L0 = property(lambda self: float(self._modes.lambda_L0[0]), doc="lambda * L0.")
     omega_rad_s = property(lambda self: float(self._modes.omega_rad_s[0]), doc="rad/s.")
+    frequency_hz = property(lambda self: float(self._modes.frequency_hz[0]), doc="Hz.")
     period_s = property(lambda self: float(self._modes.period_s[0]), doc="s.")
     hub_translation = property(lambda self: float(self._modes.hub_translation[0]))
     hub_rotation = property(lambda self: float(self._modes.hub_rotation[0]))
@@ -328,7 +332,7 @@ def natural_modes(satellite, count):
 
     Parameters
     ----------
-    satellite : Satellite
+    satellite : Satellite or GeneralSatellite
     count : int
         Number of flexible modes, 1 .. `statespace.limits.MAX_MODE_SET` (10,000).
 
@@ -336,6 +340,8 @@ def natural_modes(satellite, count):
     -------
     NaturalModes
         Modes n = 1..count of both families together, mass-normalized.
+        For a `GeneralSatellite`, a `statespace.general_modes.GeneralModes`
+        (`general_natural_modes`).
 
     Examples
     --------
@@ -344,6 +350,10 @@ def natural_modes(satellite, count):
     >>> [str(f) for f in modes.family]
     ['symmetric', 'antisymmetric', 'symmetric', 'antisymmetric']
     """
+    from .general_satellite import GeneralSatellite
+    if isinstance(satellite, GeneralSatellite):
+        from .general_modes import general_natural_modes
+        return general_natural_modes(satellite, count)
     count = _check_count(count)
     check_satellite(satellite)
     boundaries = {f: boom_boundary(satellite, f) for f in (SYMMETRIC, ANTISYMMETRIC)}
@@ -386,6 +396,11 @@ def _lowest_roots(boundaries, count):
 def check_satellite(satellite):
     """Raise ValueError unless `satellite` is a `Satellite` (the entry points' first check)."""
     if not isinstance(satellite, Satellite):
+        from .general_satellite import GeneralSatellite
+        if isinstance(satellite, GeneralSatellite):
+            raise ValueError(f"satellite must be a statespace.Satellite (the symmetric double-beam satellite): "
+                             f"{satellite.name!r} is a GeneralSatellite, whose exact modes are available "
+                             f"(natural_modes) but whose plant, forced response and FMUs are not built yet")
         raise ValueError(f"satellite must be a statespace.Satellite, got {type(satellite).__name__}")
 
 

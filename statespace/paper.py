@@ -1,7 +1,7 @@
 """Published values from Frisch (1968), kept in one place for the scenarios and tests.
 
 These are the paper's numbers as printed, not results of this code.  The
-exact roots differ from Table 2 by up to about 1% (see shared/docs/model.md).
+exact roots differ from Table 2 by up to about 1% (see docs/model.md).
 """
 
 __all__ = ["TABLE_2"]

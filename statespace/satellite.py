@@ -8,7 +8,7 @@ the satellite's own unit system (``"US"``: slug, ft, lb, s as in the paper;
 ``"SI"``: kg, m, N, s).
 """
 
-__all__ = ["Satellite", "SatelliteRatios"]
+__all__ = ["Satellite", "SatelliteRatios", "read_satellite_document"]
 
 import math
 import stat
@@ -62,6 +62,60 @@ _PARAMETERS = (
 
 def _check_parameter(name, value, may_be_zero, unit):
     return positive_number(name, value, allow_zero=may_be_zero, unit=unit)
+
+
+def read_satellite_document(path):
+    """Parse a satellite description file into a nested mapping, with the file-reading guards.
+
+    Shared by both schemas (`Satellite.from_toml`, `GeneralSatellite.from_toml`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file.
+
+    Returns
+    -------
+    dict
+        The parsed TOML document.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: not a file name, not found, a directory,
+        not a regular file (a FIFO would block, /dev/zero never end), more
+        than `MAX_SATELLITE_FILE_BYTES`, unreadable, not UTF-8, not TOML.
+    """
+    if not isinstance(path, (str, Path)):
+        raise ValueError(f"path must be a file name (str or Path), got {path!r}")
+    path = Path(path)
+    try:
+        info = path.stat()
+        if stat.S_ISREG(info.st_mode) and info.st_size > MAX_SATELLITE_FILE_BYTES:
+            raise ValueError(f"satellite file {path} has {info.st_size} bytes, more than the "
+                             f"{MAX_SATELLITE_FILE_BYTES} a satellite description may have")
+        if not stat.S_ISREG(info.st_mode) and not stat.S_ISDIR(info.st_mode):
+            # a FIFO would block and /dev/zero never end
+            raise ValueError(f"satellite file {path} is not a regular file")
+        with path.open("rb") as handle:
+            try:
+                document = tomllib.load(handle)
+            except (tomllib.TOMLDecodeError, UnicodeDecodeError):
+                raise
+            except ValueError as error:     # an integer of more than 4300 digits: int() refuses it
+                raise ValueError(f"{path}: not valid TOML: {error}") from None
+    except FileNotFoundError:
+        raise ValueError(f"satellite file not found: {path}") from None
+    except IsADirectoryError:
+        raise ValueError(f"satellite file {path} is a directory, not a TOML file") from None
+    except OSError as error:
+        raise ValueError(f"satellite file {path} cannot be read: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: {error.reason}); "
+                         f"TOML files are UTF-8") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{path}: not valid TOML: {error}") from None
+    return document
 
 
 @dataclass(frozen=True)
@@ -204,42 +258,34 @@ class Satellite:
         and a ``[booms]`` table with ``length``, ``mass_per_length``,
         ``bending_stiffness`` and ``tip_mass`` or ``tip_weight``.  Weights are
         in lb (US) or N (SI).  An unknown key, a missing key or a wrong type
-        raises `ValueError` naming the key.
+        raises `ValueError` naming the key.  A file of the general schema
+        (``[[boom]]`` tables) gives a
+        `statespace.general_satellite.GeneralSatellite` (see `from_mapping`).
         """
-        if not isinstance(path, (str, Path)):
-            raise ValueError(f"path must be a file name (str or Path), got {path!r}")
-        path = Path(path)
-        try:
-            info = path.stat()
-            if stat.S_ISREG(info.st_mode) and info.st_size > MAX_SATELLITE_FILE_BYTES:
-                raise ValueError(f"satellite file {path} has {info.st_size} bytes, more than the "
-                                 f"{MAX_SATELLITE_FILE_BYTES} a satellite description may have")
-            if not stat.S_ISREG(info.st_mode) and not stat.S_ISDIR(info.st_mode):
-                # a FIFO would block and /dev/zero never end
-                raise ValueError(f"satellite file {path} is not a regular file")
-            with path.open("rb") as handle:
-                document = tomllib.load(handle)
-        except FileNotFoundError:
-            raise ValueError(f"satellite file not found: {path}") from None
-        except IsADirectoryError:
-            raise ValueError(f"satellite file {path} is a directory, not a TOML file") from None
-        except OSError as error:
-            raise ValueError(f"satellite file {path} cannot be read: {error.strerror or error}") from None
-        except UnicodeDecodeError as error:
-            raise ValueError(f"{path}: not a UTF-8 text file (byte {error.start}: {error.reason}); "
-                             f"TOML files are UTF-8") from None
-        except tomllib.TOMLDecodeError as error:
-            raise ValueError(f"{path}: not valid TOML: {error}") from None
+        document = read_satellite_document(path)
         return cls.from_mapping(document, source=str(path))
 
     @classmethod
     def from_mapping(cls, document, source="satellite description"):
-        """Build from a nested mapping of the TOML layout (see `from_toml`)."""
+        """Build from a nested mapping of the TOML layout (see `from_toml`).
+
+        A document with a ``boom`` key (an array of ``[[boom]]`` tables) is
+        the general schema and gives a
+        `statespace.general_satellite.GeneralSatellite`; one with ``booms``
+        is the paper's schema and gives a `Satellite`; both keys in one
+        document raise `ValueError`.
+        """
         def fail(message):
             raise ValueError(f"{source}: {message}")
 
         if not isinstance(document, dict):
             fail(f"must be a mapping of the TOML layout, got {type(document).__name__}")
+        if "boom" in document:
+            if "booms" in document:
+                fail("both schemas in one file: give either [[boom]] tables (the general schema) "
+                     "or one [booms] table (the paper's symmetric pair), not both")
+            from .general_satellite import GeneralSatellite      # imports this module
+            return GeneralSatellite.from_mapping(document, source=source)
 
         def take_table(mapping, key, where):
             if key not in mapping:
@@ -286,6 +332,8 @@ class Satellite:
         if not isinstance(name, str):
             fail(f"key 'name' must be a string, got {type(name).__name__}")
         body = take_table(document, "body", "")
+        if "booms" not in document:
+            fail("missing key 'booms' (the paper's [booms] table; or [[boom]] tables for the general schema)")
         booms = take_table(document, "booms", "")
         check_keys(body, {"mass", "weight", "inertia", "radius"}, "body.")
         check_keys(booms, {"length", "mass_per_length", "bending_stiffness",

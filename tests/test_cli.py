@@ -87,3 +87,51 @@ def test_a_failed_plot_leaves_the_previous_figure(tmp_path, monkeypatch, capsys)
     assert capsys.readouterr().err == "error: the plot failed\n"
     assert out.read_bytes() == b"the previous figure"
     assert list(tmp_path.iterdir()) == [out]
+
+
+def test_paper_json_and_table_carry_the_frequency_in_hz():
+    doc = json.loads(run("modes", "--preset", "ats-d", "--count", "2", "--json").stdout)
+    for m in doc["modes"]:
+        assert m["frequency_hz"] == pytest.approx(m["omega_rad_s"] / (2 * 3.141592653589793), rel=1e-15)
+    table = run("modes", "--preset", "ats-d", "--count", "2").stdout
+    assert "freq. Hz" in table
+
+
+def test_general_satellite_json_carries_the_documented_fields():
+    """A general file through the CLI; totals against the library's own reading of the same file."""
+    from statespace.general_modes import general_natural_modes
+    path = REPO / "examples" / "science_satellite.toml"
+    result = run("modes", "--satellite", str(path), "--count", "6", "--json")
+    assert result.returncode == 0, result.stderr
+    doc = json.loads(result.stdout)
+    sat = Satellite.from_toml(path)
+    assert doc["total_mass"] == pytest.approx(sat.total_mass, rel=1e-15)
+    assert doc["centre_of_mass"] == pytest.approx(list(sat.centre_of_mass), rel=1e-15, abs=1e-300)
+    assert len(doc["inertia_about_centre_of_mass"]) == 3
+    assert len(doc["rigid_body_modes"]) == 6
+    assert [m["n"] for m in doc["modes"]] == [1, 2, 3, 4, 5, 6]
+    expected = general_natural_modes(sat, 6)
+    for m, omega in zip(doc["modes"], expected.omega_rad_s):
+        assert set(m) >= {"n", "omega_rad_s", "frequency_hz", "period_s", "effective_mass",
+                          "effective_inertia"}
+        assert m["omega_rad_s"] == pytest.approx(omega, rel=1e-15)
+        assert len(m["effective_mass"]) == 3 and len(m["effective_inertia"]) == 3
+    table = run("modes", "--satellite", str(path), "--count", "3").stdout
+    assert "science satellite (SI units): a rigid body and" in table
+
+
+def test_general_satellite_plot(tmp_path):
+    out = tmp_path / "cross.png"
+    result = run("plot", "--satellite", str(REPO / "examples" / "sail_cross.toml"), "--count", "2",
+                 "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    assert out.stat().st_size > 10_000
+
+
+def test_a_general_file_given_to_a_paper_only_command_is_a_one_line_error():
+    result = subprocess.run([sys.executable, "scenarios/ats_d_thruster.py", "--satellite",
+                             "examples/science_satellite.toml", "--out", "/tmp/never"],
+                            cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert "GeneralSatellite" in result.stderr

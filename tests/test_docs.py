@@ -7,7 +7,8 @@ import pytest
 
 MODULES = ["statespace.satellite", "statespace.modes", "statespace.frequency_equation",
            "statespace.finite_element",
-           "statespace.mode_shapes", "statespace.units"]
+           "statespace.mode_shapes", "statespace.units", "statespace.general_satellite",
+           "statespace.boom_stiffness", "statespace.general_modes", "statespace.general_finite_element"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -1,0 +1,594 @@
+"""Exact natural modes of a general satellite: a rigid body and K booms in three dimensions.
+
+Each boom talks to the body only through its root, so the satellite is a
+substructure problem (restated in `docs/model.md`):
+
+- `statespace.boom_stiffness` gives each boom's exact dynamic stiffness in its
+  own axes, root DOFs (u_e, u_1, u_2, theta_e, theta_1, theta_2) and tip DOFs;
+- the root DOFs are carried to the body's 6-vector q_b = (X, Theta) by the
+  rigid offset, q_root = T_k q_b with T_k = blockdiag(R_k, R_k) [[I, -skew(r_k)], [0, I]];
+- the assembled nodal dynamic stiffness (body 6 DOFs and every boom's tip
+  DOFs) is K(w) = -w^2 M_body + sum_k (boom k's nodal matrix carried by T_k).
+
+Keeping the tip DOFs (instead of condensing them into a 6 x 6 matrix)
+keeps K(w) free of poles at the booms' clamped-root frequencies, where a
+symmetric set of booms has modes in which the body stands still; the only
+poles left are the members' clamped-clamped frequencies.
+
+Roots are counted by Wittrick-Williams: the number of natural frequencies
+below w is J(w) = sum over members of their clamped-clamped counts + the
+number of negative eigenvalues of K(w).  Each root is isolated by bisection
+on J, never on sign changes; a bracket with a jump of m > 1 that survives
+bisection to a relative width of 1e-12 is an m-fold (repeated) frequency.
+Inside an isolating bracket free of member poles the (s+1)-th eigenvalue of
+K(w) (s = negative eigenvalues at the lower end) changes sign exactly at the
+root, once, for simple and repeated roots alike: Brent's method on it gives
+the root to round-off.  The shapes are the null space of K at the root,
+mass-orthonormalized inside each eigenspace.
+"""
+
+__all__ = ["GeneralModes", "GeneralMode", "general_natural_modes", "count_modes_below",
+           "nodal_dynamic_stiffness", "root_transform"]
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import boom_stiffness as bs
+from .limits import MAX_MODE_SET
+from .validation import count_at_least
+
+#: Relative width below which a bracket still holding m > 1 roots is an m-fold frequency.
+REPEATED_ROOT_WIDTH = 1e-12
+RIGID_BODY_MODE_COUNT = 6
+
+
+def _skew(vector):
+    x, y, z = vector
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def root_transform(boom):
+    """T_k (6 x 6): the boom's root 6-vector in its own axes from the body's 6-vector q_b.
+
+    Root displacement X + Theta x r, root rotation Theta, both rotated into
+    (e, a1, a2) by the boom's axes R.
+    """
+    axes = np.asarray(boom.axes, float)
+    offset = np.eye(6)
+    offset[:3, 3:] = -_skew(np.asarray(boom.root, float))
+    rotate = np.zeros((6, 6))
+    rotate[:3, :3] = rotate[3:, 3:] = axes
+    return rotate @ offset
+
+
+class _Assembly:
+    """Index bookkeeping and the assembled nodal matrix of one satellite, vectorized over frequency."""
+
+    def __init__(self, satellite):
+        self.satellite = satellite
+        self.booms = tuple(satellite.booms)
+        self.parts = [bs.boom_assembly(b) for b in self.booms]
+        self.transforms = [root_transform(b) for b in self.booms]
+        self.tip_sizes = [len(bs.tip_dof_names(b)) for b in self.booms]
+        self.offsets = [int(o) for o in 6 + np.concatenate([[0], np.cumsum(self.tip_sizes)[:-1]])]
+        self.size = 6 + int(sum(self.tip_sizes))
+        body = satellite.body
+        self.body_mass_matrix = np.zeros((6, 6))
+        self.body_mass_matrix[:3, :3] = body.mass * np.eye(3)
+        self.body_mass_matrix[3:, 3:] = np.asarray(body.inertia, float)
+        # P_k: boom k's nodal vector (root in its axes, then its tip DOFs) from the assembled vector
+        self.gathers = []
+        for t, start, nt in zip(self.transforms, self.offsets, self.tip_sizes):
+            gather = np.zeros((6 + nt, self.size))
+            gather[:6, :6] = t
+            gather[6:, start:start + nt] = np.eye(nt)
+            self.gathers.append(gather)
+
+    def matrix(self, omega):
+        """The assembled nodal dynamic stiffness, shape (size, size), or (n, size, size) for n frequencies."""
+        omega = np.asarray(omega, float)
+        flat = np.atleast_1d(omega)
+        k = np.zeros((flat.size, self.size, self.size))
+        k[:, :6, :6] = -flat[:, None, None]**2 * self.body_mass_matrix
+        for part, gather in zip(self.parts, self.gathers):
+            kb = bs.nodal_dynamic_stiffness(flat, part)
+            k += gather.T @ kb @ gather
+        k = 0.5 * (k + np.swapaxes(k, -1, -2))
+        return k if omega.ndim else k[0]
+
+    def member_count(self, omega):
+        """Clamped-clamped frequencies of every member below `omega` (the J0 of Wittrick-Williams)."""
+        omega = np.asarray(omega, float)
+        total = sum(np.asarray(bs.member_clamped_count(np.atleast_1d(omega), part), int)
+                    for part in self.parts)
+        return total if omega.ndim else int(total[0])
+
+    def equilibrated(self, omega):
+        """D K D with D = diag(1/sqrt|K_ii|): the same inertia (Sylvester), tamer magnitudes."""
+        k = self.matrix(omega)
+        diagonal = np.abs(np.diagonal(k, axis1=-2, axis2=-1))
+        floor = 1e-300 + 1e-12 * diagonal.max(axis=-1, keepdims=True)
+        scale = 1.0 / np.sqrt(np.maximum(diagonal, floor))
+        return k * scale[..., :, None] * scale[..., None, :], scale
+
+    def count(self, omega):
+        """Modes (rigid ones included) with natural frequency strictly below `omega` (scalar or array)."""
+        kd, _ = self.equilibrated(omega)
+        negative = np.count_nonzero(np.linalg.eigvalsh(kd) < 0.0, axis=-1)
+        total = self.member_count(omega) + negative
+        return total if np.ndim(omega) else int(total)
+
+    def nodal_of_boom(self, vector, index):
+        """Boom `index`'s nodal vector (root in its own axes, then its tip DOFs) from an assembled vector."""
+        return self.gathers[index] @ vector
+
+    def mass_product(self, omega_a, a, omega_b, b):
+        """The kinetic-energy bilinear form of two assembled motions (whole satellite)."""
+        total = a[:6] @ self.body_mass_matrix @ b[:6]
+        for i, part in enumerate(self.parts):
+            total += bs.boom_mass_product(omega_a, self.nodal_of_boom(a, i),
+                                          omega_b, self.nodal_of_boom(b, i), part)
+        return float(total)
+
+
+def nodal_dynamic_stiffness(satellite, omega):
+    """The assembled exact dynamic stiffness: the body's 6 DOFs, then each boom's tip DOFs.
+
+    Parameters
+    ----------
+    satellite : GeneralSatellite
+    omega : float or array_like, shape (n,)
+        Frequency (rad/s), >= 0.
+
+    Returns
+    -------
+    ndarray, shape (N, N) or (n, N, N), N = 6 + the booms' tip DOFs
+        Symmetric; forces and moments in the satellite's unit system.
+    """
+    return _Assembly(satellite).matrix(omega)
+
+
+def count_modes_below(satellite, omega):
+    """Number of natural modes of `satellite` (its 6 rigid-body modes included) below `omega` (rad/s).
+
+    The Wittrick-Williams count: exact, whatever the spacing of the roots.
+    """
+    omega = float(omega)
+    if not (math.isfinite(omega) and omega > 0):
+        raise ValueError(f"omega must be a finite frequency > 0 rad/s, got {omega!r}")
+    return _Assembly(satellite).count(omega)
+
+
+def _cantilever_frequency_scale(satellite):
+    """The lowest clamped-free bending frequency 3.516 sqrt(EI/(rho L^4)) over all booms (rad/s).
+
+    Only a starting point of the search: the count decides.
+    """
+    return min(3.516 * math.sqrt(min(b.bending_stiffness) / (b.mass_per_length * b.length**4))
+               for b in satellite.booms)
+
+
+def _search_range(assembly, count):
+    """(low, high): no flexible root below `low`, at least `count` below `high`."""
+    target = RIGID_BODY_MODE_COUNT + count
+    scale = _cantilever_frequency_scale(assembly.satellite)
+    low = 1e-3 * scale
+    for _ in range(40):
+        below = assembly.count(low)
+        if below <= RIGID_BODY_MODE_COUNT:
+            break
+        low /= 8.0
+    else:
+        raise ValueError("a flexible mode below 1e-36 times the lowest cantilever frequency: this "
+                         "satellite's parameters are beyond what the exact solver resolves")
+    if below < RIGID_BODY_MODE_COUNT:
+        raise ValueError(f"fewer than 6 rigid-body modes found below {low:.3g} rad/s: the exact "
+                         f"solver cannot resolve this satellite")
+    high = 4.0 * scale
+    while assembly.count(high) < target:
+        high *= 2.0
+        if not math.isfinite(high):
+            raise ValueError("no upper bound on the frequencies found")
+    return low, high
+
+
+def _isolating_brackets(assembly, count):
+    """Brackets each holding one root (or one m-fold root) and no member pole, lowest `count` roots.
+
+    Returns arrays lo, hi, the count at lo, and the multiplicity.  Cells of a
+    grid uniform in sqrt(omega) (each member's roots are about evenly spaced
+    in lambda ~ sqrt(omega)) are split into 8 until each holds one root and
+    the members' clamped-clamped counts agree at its ends; a cell still
+    holding m > 1 roots at a relative width of `REPEATED_ROOT_WIDTH` holds an
+    m-fold root.
+    """
+    target = RIGID_BODY_MODE_COUNT + count
+    low, high = _search_range(assembly, count)
+    points = 4 * count + 16
+    grid = np.linspace(math.sqrt(low), math.sqrt(high), points + 1)**2
+    grid[0], grid[-1] = low, high
+    counts, members = assembly.count(grid), assembly.member_count(grid)
+    lo, hi = grid[:-1], grid[1:]
+    clo, chi, mlo, mhi = counts[:-1], counts[1:], members[:-1], members[1:]
+    done = []
+    pieces = 8
+    for _ in range(200):
+        wanted = (chi > clo) & (clo < target)
+        lo, hi, clo, chi, mlo, mhi = (a[wanted] for a in (lo, hi, clo, chi, mlo, mhi))
+        repeated = hi - lo <= REPEATED_ROOT_WIDTH * hi
+        isolated = ((chi - clo == 1) | repeated) & (mlo == mhi)
+        done.append((lo[isolated], hi[isolated], clo[isolated], chi[isolated] - clo[isolated]))
+        split = ~isolated
+        if not np.any(split):
+            break
+        if np.any(split & repeated):
+            raise RuntimeError("a natural frequency coincides with a member's clamped-clamped frequency")
+        lo, hi, clo, chi, mlo, mhi = (a[split] for a in (lo, hi, clo, chi, mlo, mhi))
+        edges = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, pieces + 1)
+        inner = edges[:, 1:-1].ravel()
+        cin = assembly.count(inner).reshape(-1, pieces - 1)
+        min_ = assembly.member_count(inner).reshape(-1, pieces - 1)
+        counts = np.concatenate([clo[:, None], cin, chi[:, None]], axis=1)
+        members = np.concatenate([mlo[:, None], min_, mhi[:, None]], axis=1)
+        lo, hi = edges[:, :-1].ravel(), edges[:, 1:].ravel()
+        clo, chi = counts[:, :-1].ravel(), counts[:, 1:].ravel()
+        mlo, mhi = members[:, :-1].ravel(), members[:, 1:].ravel()
+    else:
+        raise RuntimeError("could not isolate the natural frequencies")
+    lo, hi, clo, multiplicity = (np.concatenate([d[i] for d in done]) for i in range(4))
+    order = np.argsort(clo)
+    return lo[order], hi[order], clo[order], multiplicity[order]
+
+
+def _crossing(assembly, omega, index):
+    """The index-th eigenvalue (ascending) of D K(omega) D, for arrays omega and index of one shape."""
+    kd, _ = assembly.equilibrated(omega)
+    values = np.linalg.eigvalsh(kd)
+    return np.take_along_axis(values, index[:, None], axis=1)[:, 0]
+
+
+def _roots(assembly, lo, hi):
+    """The root in each pole-free isolating bracket, by a vectorized Anderson-Bjorck iteration.
+
+    At the root the (s+1)-th eigenvalue of D K D crosses zero (s = negative
+    eigenvalues at lo), once and only there: the count would change
+    anywhere else.
+    """
+    kd, _ = assembly.equilibrated(lo)
+    index = np.count_nonzero(np.linalg.eigvalsh(kd) < 0.0, axis=-1)
+    a, b = lo.copy(), hi.copy()
+    fa, fb = _crossing(assembly, a, index), _crossing(assembly, b, index)
+    # fa >= 0 > fb in exact arithmetic; round-off at an end is caught by the bisection fallback
+    active = (np.abs(b - a) > 4e-16 * b) & (fa != 0) & (fb != 0)
+    b = np.where(fa == 0, a, b)
+    for _ in range(100):
+        if not np.any(active):
+            break
+        i = np.flatnonzero(active)
+        ai, bi, fai, fbi = a[i], b[i], fa[i], fb[i]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = bi - fbi * (bi - ai) / (fbi - fai)
+        low, high = np.minimum(ai, bi), np.maximum(ai, bi)
+        bad = ~((c > low) & (c < high)) | (np.sign(fai) == np.sign(fbi))
+        c = np.where(bad, 0.5 * (ai + bi), c)
+        fc = _crossing(assembly, c, index[i])
+        crossed = np.sign(fc) != np.sign(fbi)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m = 1.0 - fc / fbi
+        m = np.where(m > 0, m, 0.5)
+        a[i] = np.where(crossed, bi, ai)
+        fa[i] = np.where(crossed, fbi, fai * m)
+        b[i], fb[i] = c, fc
+        settled = (fc == 0) | (np.abs(b[i] - a[i]) <= 4e-16 * np.abs(c))
+        active[i[settled]] = False
+    return b
+
+
+def _null_spaces(assembly, omegas, multiplicities):
+    """Assembled vectors spanning the null space of K at each root, `multiplicity` of them per root."""
+    kd, scale = assembly.equilibrated(omegas)
+    values, vectors = np.linalg.eigh(kd)
+    shapes = []
+    for j, m in enumerate(multiplicities):
+        nearest = np.argsort(np.abs(values[j]))[:m]
+        shapes.append((vectors[j][:, nearest] * scale[j][:, None]).T)
+    return shapes
+
+
+def _mass_orthonormal(assembly, omega, vectors):
+    """Vectors of one eigenspace made mass-orthonormal (Cholesky of their Gram matrix)."""
+    m = len(vectors)
+    gram = np.empty((m, m))
+    for i in range(m):
+        for j in range(i, m):
+            gram[i, j] = gram[j, i] = assembly.mass_product(omega, vectors[i], omega, vectors[j])
+    lower = np.linalg.cholesky(gram)
+    return np.linalg.solve(lower, np.asarray(vectors))
+
+
+def _rigid_body_vectors(assembly):
+    """The six rigid-body modes as assembled vectors, mass-normalized, and their labels.
+
+    Translations along the body axes, scaled 1/sqrt(total mass); rotations
+    about the principal axes of the system's inertia through its centre of
+    mass, scaled 1/sqrt(principal moment).  Every boom moves rigidly.
+    """
+    sat = assembly.satellite
+    centre = np.asarray(sat.centre_of_mass, float)
+    moments, axes = np.linalg.eigh(np.asarray(sat.inertia_about_centre_of_mass, float))
+    body = np.zeros((6, 6))
+    labels = []
+    for j in range(3):
+        body[j, j] = 1.0 / math.sqrt(sat.total_mass)
+        labels.append(f"translation {'xyz'[j]}")
+    for j in range(3):
+        p = axes[:, j]
+        if p[np.argmax(np.abs(p))] < 0:
+            p = -p
+        body[3 + j, :3] = -np.cross(p, centre) / math.sqrt(moments[j])
+        body[3 + j, 3:] = p / math.sqrt(moments[j])
+        labels.append(f"rotation about principal axis {j + 1}")
+    vectors = np.zeros((6, assembly.size))
+    vectors[:, :6] = body
+    for i, boom in enumerate(assembly.booms):
+        tip = _rigid_tip_dofs(boom, assembly.transforms[i])
+        start, nt = assembly.offsets[i], assembly.tip_sizes[i]
+        vectors[:, start:start + nt] = body @ tip.T
+    return vectors, tuple(labels)
+
+
+def _rigid_tip_dofs(boom, transform):
+    """Matrix (nt, 6): the tip DOFs of a boom moving rigidly with the body's 6-vector."""
+    # the tip point moves as a root point r + L e; in local axes, rotation unchanged,
+    # displacement (root displacement) + theta x (L e)
+    local = np.zeros((6, 6))
+    local[:3, :3] = np.eye(3)
+    local[:3, 3:] = -_skew(np.array([boom.length, 0.0, 0.0]))
+    local[3:, 3:] = np.eye(3)
+    full = local @ transform                  # tip 6-vector (local axes) from q_b
+    names = bs.tip_dof_names(boom)
+    rows = {"u_1": 1, "u_2": 2, "theta_e": 3, "theta_1": 4, "theta_2": 5}
+    return full[[rows[n] for n in names]]
+
+
+def _unit_rigid_motions(centre):
+    """Columns: the body 6-vectors of unit translations along x, y, z and unit rotations about x, y, z
+    through `centre` (the system's centre of mass)."""
+    rigid = np.zeros((6, 6))
+    rigid[:3, :3] = np.eye(3)
+    for j in range(3):
+        axis = np.eye(3)[j]
+        rigid[:3, 3 + j] = -np.cross(axis, centre)
+        rigid[3:, 3 + j] = axis
+    return rigid
+
+
+def _participation(assembly, body_vector):
+    """Participation of a flexible mode in the rigid translations and rotations about the centre of mass.
+
+    A flexible mode of the free satellite carries no net momentum, so its
+    participation in each rigid-body motion is shared between body and
+    booms with opposite signs; the booms' and tips' share, -q_b^T M_body
+    R_j, is the one that tends to the cantilever (hub-fixed) participation
+    as the body grows heavy.  Returns (3 translations, 3 rotations).
+    """
+    rigid = _unit_rigid_motions(np.asarray(assembly.satellite.centre_of_mass, float))
+    return -(body_vector @ assembly.body_mass_matrix @ rigid)
+
+
+@dataclass(frozen=True)
+class GeneralMode:
+    """One natural mode of a general satellite, mass-normalized over the whole system.
+
+    Attributes
+    ----------
+    n : int
+        Mode number: 1 = lowest flexible mode; 0 for a rigid-body mode.
+    omega_rad_s, frequency_hz, period_s : float
+    body : ndarray, shape (6,)
+        The body's translation (length unit) and rotation (rad) per unit
+        modal coordinate, body axes, at the body's centre of mass.
+    effective_mass : ndarray, shape (3,)
+        Effective mass along x, y, z (mass unit); see `GeneralModes`.
+    effective_inertia : ndarray, shape (3,)
+        Effective inertia about x, y, z through the system's centre of mass.
+    label : str
+    """
+
+    modes: "GeneralModes"
+    index: int
+
+    @property
+    def n(self):
+        return int(self.modes.n[self.index])
+
+    @property
+    def omega_rad_s(self):
+        return float(self.modes.omega_rad_s[self.index])
+
+    @property
+    def frequency_hz(self):
+        return float(self.modes.frequency_hz[self.index])
+
+    @property
+    def period_s(self):
+        return float(self.modes.period_s[self.index])
+
+    @property
+    def body(self):
+        return self.modes.body[self.index]
+
+    @property
+    def effective_mass(self):
+        return self.modes.effective_mass[self.index]
+
+    @property
+    def effective_inertia(self):
+        return self.modes.effective_inertia[self.index]
+
+    @property
+    def label(self):
+        return self.modes.labels[self.index]
+
+    def fields(self, boom, x):
+        """`statespace.boom_stiffness.BoomFields` of boom `boom` (index or name) at stations x (length unit)."""
+        return self.modes.boom_fields(self.index, boom, x)
+
+    def __repr__(self):
+        return f"<GeneralMode {self.n} ({self.label}): {self.frequency_hz:.6g} Hz>"
+
+
+class GeneralModes:
+    """Natural modes of a general satellite, with their shapes.
+
+    Attributes
+    ----------
+    satellite : GeneralSatellite
+    n : ndarray of int, shape (N,)
+        1 = lowest flexible mode; 0 for the rigid-body modes.
+    omega_rad_s, frequency_hz, period_s : ndarray, shape (N,)
+        Natural frequency (rad/s and Hz) and period (s; inf for rigid modes).
+    body : ndarray, shape (N, 6)
+        The body's 6-vector (translation, rotation) of each mass-normalized mode.
+    effective_mass : ndarray, shape (N, 3)
+        For a flexible mode, the square of the booms' participation factor
+        in a rigid translation along x, y, z: what the mode adds to the
+        apparent mass the booms present to the body.  For the heavy-body
+        limit it is the cantilever modal effective mass (61.3 % of a plain
+        boom's mass in its first mode).  For a rigid mode, its
+        participation over the whole satellite.
+    effective_inertia : ndarray, shape (N, 3)
+        The same for rigid rotations about x, y, z through the system's
+        centre of mass (mass * length^2).
+    labels : tuple of str
+    rigid_body_modes : GeneralModes
+        The six rigid-body modes (translations along x, y, z; rotations
+        about the principal axes through the centre of mass).
+
+    Indexing with an int gives a `GeneralMode`.
+    """
+
+    def __init__(self, assembly, n, omega, vectors, labels, participation, rigid=None):
+        self._assembly = assembly
+        self.satellite = assembly.satellite
+        self.n = np.asarray(n, int)
+        self.omega_rad_s = np.asarray(omega, float)
+        self.frequency_hz = self.omega_rad_s / (2 * np.pi)
+        with np.errstate(divide="ignore"):
+            self.period_s = 2 * np.pi / self.omega_rad_s
+        self._vectors = np.asarray(vectors, float).reshape(len(self.n), assembly.size)
+        self.body = self._vectors[:, :6].copy()
+        self.labels = tuple(labels)
+        participation = np.asarray(participation, float).reshape(len(self.n), 6)
+        self.effective_mass = participation[:, :3]**2
+        self.effective_inertia = participation[:, 3:]**2
+        self._rigid = rigid
+
+    @property
+    def rigid_body_modes(self):
+        if self._rigid is None:
+            return self
+        return self._rigid
+
+    def __len__(self):
+        return self.n.size
+
+    def __getitem__(self, index):
+        if not isinstance(index, (int, np.integer)):
+            raise TypeError("index a GeneralModes with an int")
+        index = range(len(self))[index]
+        return GeneralMode(self, index)
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def __repr__(self):
+        return f"<GeneralModes of {self.satellite.name!r}: {len(self)} modes>"
+
+    def boom_index(self, boom):
+        """The index of boom `boom` (an index or a name)."""
+        booms = self._assembly.booms
+        if isinstance(boom, str):
+            names = [b.name for b in booms]
+            if boom not in names:
+                raise ValueError(f"boom must be one of {names}, got {boom!r}")
+            return names.index(boom)
+        if isinstance(boom, bool) or not isinstance(boom, (int, np.integer)) or not 0 <= boom < len(booms):
+            raise ValueError(f"boom must be a name or an index in [0, {len(booms) - 1}], got {boom!r}")
+        return int(boom)
+
+    def boom_fields(self, mode, boom, x):
+        """Deflections, slopes, curvatures, moments and twist of mode `mode` along boom `boom`.
+
+        Parameters
+        ----------
+        mode : int
+            Index into this set.
+        boom : int or str
+        x : array_like, shape (n,)
+            Stations from the root (length unit), 0 <= x <= the boom's length.
+
+        Returns
+        -------
+        statespace.boom_stiffness.BoomFields
+        """
+        k = self.boom_index(boom)
+        b = self._assembly.booms[k]
+        x = np.atleast_1d(np.asarray(x, float))
+        slack = 1e-12 * b.length
+        if not np.all(np.isfinite(x)) or np.any(x < -slack) or np.any(x > b.length + slack):
+            raise ValueError(f"stations x must lie on boom {b.name!r}: in [0, {b.length!r}]")
+        x = np.clip(x, 0.0, b.length)
+        nodal = self._assembly.nodal_of_boom(self._vectors[mode], k)
+        return bs.boom_fields(float(self.omega_rad_s[mode]), b, nodal, x)
+
+    def generalized_mass(self):
+        """Mass inner products of the modes over the whole satellite, shape (N, N), by quadrature."""
+        n = len(self)
+        gram = np.empty((n, n))
+        for i in range(n):
+            for j in range(i, n):
+                gram[i, j] = gram[j, i] = self._assembly.mass_product(
+                    self.omega_rad_s[i], self._vectors[i], self.omega_rad_s[j], self._vectors[j])
+        return gram
+
+
+def general_natural_modes(satellite, count):
+    """The first `count` flexible modes of a general satellite, in increasing frequency.
+
+    Parameters
+    ----------
+    satellite : GeneralSatellite
+    count : int
+        Number of flexible modes, 1 .. `statespace.limits.MAX_MODE_SET`.
+
+    Returns
+    -------
+    GeneralModes
+        Modes n = 1..count, mass-normalized; a repeated frequency appears
+        once per multiplicity, with mass-orthonormal shapes spanning its
+        eigenspace.  `.rigid_body_modes` holds the six rigid-body modes.
+    """
+    count = count_at_least("count", count, 1, "flexible modes", MAX_MODE_SET)
+    assembly = _Assembly(satellite)
+    lo, hi, _, multiplicity = _isolating_brackets(assembly, count)
+    roots = _roots(assembly, lo, hi)
+    _, sign_scale = assembly.equilibrated(_cantilever_frequency_scale(satellite))
+    omegas, vectors = [], []
+    for omega, m, shapes in zip(roots, multiplicity, _null_spaces(assembly, roots, multiplicity)):
+        for shape in _mass_orthonormal(assembly, omega, shapes):
+            omegas.append(float(omega))
+            scaled = shape / sign_scale
+            vectors.append(shape if scaled[np.argmax(np.abs(scaled))] >= 0 else -shape)
+    omegas, vectors = omegas[:count], vectors[:count]
+    rigid_vectors, rigid_labels = _rigid_body_vectors(assembly)
+    # a rigid mode's participation is over the whole satellite, which moves rigidly
+    whole = (rigid_vectors[:, :6] @ np.asarray(satellite.rigid_mass_matrix, float)
+             @ _unit_rigid_motions(np.asarray(satellite.centre_of_mass, float)))
+    rigid = GeneralModes(assembly, np.zeros(6, int), np.zeros(6), rigid_vectors, rigid_labels, whole)
+    labels = tuple(f"flexible {i + 1}" for i in range(len(omegas)))
+    participation = [_participation(assembly, v[:6]) for v in vectors]
+    return GeneralModes(assembly, np.arange(1, len(omegas) + 1), omegas, vectors, labels,
+                        participation, rigid=rigid)
