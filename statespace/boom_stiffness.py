@@ -38,6 +38,9 @@ member at all of them in a fixed number of array operations (the series
 of all entries in one Estrin pass, the nodal matrix by a precomputed
 scatter), so a frequency costs about a microsecond in an array of 1000,
 and the result is the same, bit for bit, alone or in an array.
+`nodal_mass_matrix` is the exact -dK/d(omega^2) the same way (analytic
+derivatives of the series and of the closed form): q^T M q is the kinetic
+mass of the exact shape through q (Wittrick-Williams), without quadrature.
 
 Counting.  By Wittrick-Williams, the number of natural frequencies of the
 boom with its root clamped below omega is the members' clamped-clamped
@@ -319,18 +322,21 @@ _CLOSED_POWER = np.array([3.0, 2.0, 3.0, 2.0, 1.0, 1.0])
 
 
 def _bending_rates(beta):
-    """d/d(beta^4) of the six `_bending_entries`, shape beta.shape + (6,)."""
+    """d/d(beta^4) of the six `_bending_entries`, shape beta.shape + (6,).
+
+    Both branches at every beta (each clamped to its side of `SERIES_LIMIT`),
+    then the right one chosen: cheaper than gathering the two sets for the
+    few dozen frequencies of a mode set, and elementwise, so each beta's
+    result is the same alone or in an array.
+    """
     beta = np.asarray(beta, float)
-    small = beta < SERIES_LIMIT
+    small = (beta < SERIES_LIMIT)[..., None]
     if small.all():
         return _bending_series_rates(beta)
     if not small.any():
         return _bending_closed_rates(beta)
-    rates = np.empty(beta.shape + (6,))
-    rates[small] = _bending_series_rates(beta[small])
-    large = ~small
-    rates[large] = _bending_closed_rates(beta[large])
-    return rates
+    return np.where(small, _bending_series_rates(np.minimum(beta, SERIES_LIMIT)),
+                    _bending_closed_rates(np.maximum(beta, SERIES_LIMIT)))
 
 
 #: Below this theta = kL the torsion rates are summed as series in theta^2
@@ -355,15 +361,16 @@ def _torsion_rates(theta):
     each (its series / theta^3 below `_TORSION_SERIES_LIMIT`) times (theta / sin)^2.
     """
     theta = np.asarray(theta, float)
-    small = theta < _TORSION_SERIES_LIMIT
+    small = (theta < _TORSION_SERIES_LIMIT)[..., None]
     if small.all():
         scaled = _horner(_TORSION_RATE_TABLE, (theta**2)[..., None])
     elif not small.any():
         scaled = _torsion_closed_rates(theta)
     else:
-        scaled = np.empty(theta.shape + (2,))
-        scaled[small] = _horner(_TORSION_RATE_TABLE, (theta[small] ** 2)[:, None])
-        scaled[~small] = _torsion_closed_rates(theta[~small])
+        # both branches, each on its side of the limit (as in `_bending_rates`)
+        below = np.minimum(theta, _TORSION_SERIES_LIMIT)
+        scaled = np.where(small, _horner(_TORSION_RATE_TABLE, (below * below)[..., None]),
+                          _torsion_closed_rates(np.maximum(theta, _TORSION_SERIES_LIMIT)))
     ratio = _torsion_entries(theta)[..., 1:]
     rates = scaled * (ratio * ratio)
     rates[..., 0] = -rates[..., 0]

@@ -98,6 +98,23 @@ class _Assembly:
         k = 0.5 * (k + np.swapaxes(k, -1, -2))
         return k if omega.ndim else k[0]
 
+    def mass_matrix(self, omega):
+        """-dK/d(omega^2): the exact mass of the dynamic shapes, (size, size) or (n, size, size).
+
+        For exact dynamic stiffness, q^T (-dK/d omega^2) q is the kinetic-energy
+        mass of the exact motion with nodal values q, booms included (the
+        identity behind Wittrick-Williams); the quadrature of
+        `GeneralModes.generalized_mass` computes the same mass independently.
+        """
+        omega = np.asarray(omega, float)
+        flat = np.atleast_1d(omega)
+        m = np.zeros((flat.size, self.size, self.size))
+        m[:, :6, :6] = self.body_mass_matrix
+        for part, gather in zip(self.parts, self.gathers):
+            m += gather.T @ bs.nodal_mass_matrix(flat, part) @ gather
+        m = 0.5 * (m + np.swapaxes(m, -1, -2))
+        return m if omega.ndim else m[0]
+
     def member_count(self, omega):
         """Clamped-clamped frequencies of every member below `omega` (the J0 of Wittrick-Williams)."""
         omega = np.asarray(omega, float)
@@ -170,120 +187,200 @@ def _cantilever_frequency_scale(satellite):
                for b in satellite.booms)
 
 
-def _search_range(assembly, count):
-    """(low, high): no flexible root below `low`, at least `count` below `high`."""
-    target = RIGID_BODY_MODE_COUNT + count
-    scale = _cantilever_frequency_scale(assembly.satellite)
-    low = 1e-3 * scale
-    for _ in range(40):
-        below = assembly.count(low)
-        if below <= RIGID_BODY_MODE_COUNT:
-            break
-        low /= 8.0
-    else:
-        raise ValueError("a flexible mode below 1e-36 times the lowest cantilever frequency: this "
-                         "satellite's parameters are beyond what the exact solver resolves")
-    if below < RIGID_BODY_MODE_COUNT:
-        raise ValueError(f"fewer than 6 rigid-body modes found below {low:.3g} rad/s: the exact "
-                         f"solver cannot resolve this satellite")
-    high = 4.0 * scale
-    while assembly.count(high) < target:
-        high *= 2.0
+def _member_wavenumbers(satellite, omega):
+    """Sum over members of lambda L / pi at `omega` (array): about how many roots each has below it."""
+    omega = np.asarray(omega, float)
+    total = np.zeros_like(omega)
+    for b in satellite.booms:
+        for ei in b.bending_stiffness:
+            total += b.length * np.sqrt(omega) * (b.mass_per_length / ei)**0.25 / math.pi
+        if b.torsional_stiffness is not None:
+            total += omega * b.length * math.sqrt(b.polar_inertia_per_length / b.torsional_stiffness) / math.pi
+    return total
+
+
+def _upper_estimate(satellite, target):
+    """A frequency below which the members alone hold at least `target` clamped-clamped roots.
+
+    Each member has about lambda L / pi - 1/2 of them below omega, so where
+    sum (lambda L / pi - 1) reaches `target` the Wittrick-Williams count,
+    which is at least the members' count, reaches it too; the count checks.
+    """
+    members = sum(2 + (b.torsional_stiffness is not None) for b in satellite.booms)
+    scale = _cantilever_frequency_scale(satellite)
+    low, high = scale, scale
+    while _member_wavenumbers(satellite, high) - members < target:
+        high *= 4.0
         if not math.isfinite(high):
             raise ValueError("no upper bound on the frequencies found")
-    return low, high
+    for _ in range(60):                       # bisection on a log scale: cheap arithmetic
+        mid = math.sqrt(low * high)
+        if _member_wavenumbers(satellite, mid) - members < target:
+            low = mid
+        else:
+            high = mid
+    return high
 
 
-def _isolating_brackets(assembly, count):
-    """Brackets each holding one root (or one m-fold root) and no member pole, lowest `count` roots.
+def _initial_cells(assembly, count):
+    """Cells of a grid uniform in sqrt(omega) from below the first flexible root to above root `count`.
 
-    Returns arrays lo, hi, the count at lo, and the multiplicity.  Cells of a
-    grid uniform in sqrt(omega) (each member's roots are about evenly spaced
-    in lambda ~ sqrt(omega)) are split into 8 until each holds one root and
-    the members' clamped-clamped counts agree at its ends; a cell still
-    holding m > 1 roots at a relative width of `REPEATED_ROOT_WIDTH` holds an
-    m-fold root.
+    Each member's roots are about evenly spaced in lambda ~ sqrt(omega).
+    Returns lo, hi and the counts and member counts at both ends.
+    """
+    sat = assembly.satellite
+    target = RIGID_BODY_MODE_COUNT + count
+    low = 1e-3 * _cantilever_frequency_scale(sat)
+    high = max(_upper_estimate(sat, target), 4 * low)
+    points = 2 * count + 16
+    for _ in range(40):
+        grid = np.linspace(math.sqrt(low), math.sqrt(high), points + 1)**2
+        grid[0], grid[-1] = low, high
+        counts, members = assembly.count(grid), assembly.member_count(grid)
+        if counts[0] > RIGID_BODY_MODE_COUNT:
+            low /= 8.0                        # a flexible root below the start: start lower
+            if low < 1e-36 * _cantilever_frequency_scale(sat):
+                raise ValueError("a flexible mode below 1e-36 times the lowest cantilever frequency: "
+                                 "this satellite's parameters are beyond what the exact solver resolves")
+            continue
+        if counts[0] < RIGID_BODY_MODE_COUNT:
+            raise ValueError(f"fewer than 6 rigid-body modes found below {low:.3g} rad/s: the exact "
+                             f"solver cannot resolve this satellite")
+        if counts[-1] < target:
+            high *= 2.0
+            continue
+        return grid[:-1], grid[1:], counts[:-1], counts[1:], members[:-1], members[1:]
+    raise ValueError("could not bracket the requested modes")
+
+
+def _newton_roots(assembly, lo, hi):
+    """The root in each pole-free bracket holding one (possibly m-fold) root.
+
+    Safeguarded Newton in omega^2 on the (s+1)-th eigenvalue mu of
+    D K(omega) D, s the negative eigenvalues at lo and D the equilibration
+    at lo, held fixed (a congruence: mu >= 0 before the root, < 0 after, and
+    zero only there).  d mu / d omega^2 = -v^T D M D v with M = -dK/d
+    omega^2 exact; a step leaving the bracket is replaced by bisection.
+    """
+    n = lo.size
+    if n == 0:
+        return lo.copy()
+    rows = np.arange(n)
+    kd, scale = assembly.equilibrated(lo)
+    start = np.linalg.eigvalsh(kd)
+    index = np.count_nonzero(start < 0.0, axis=-1)
+    a, b = lo.copy(), hi.copy()
+    fa, fb = start[rows, index], np.full(n, np.nan)     # mu at the bracket's ends (fb: not yet known)
+    x = 0.5 * (a + b)
+    active = np.ones(n, bool)
+    width = b - a                             # the bracket two steps ago: Newton must halve it
+    for step_number in range(200):
+        i = np.flatnonzero(active)
+        if i.size == 0:
+            break
+        xi, d = x[i], scale[i]
+        values, vectors = np.linalg.eigh(assembly.matrix(xi) * d[:, :, None] * d[:, None, :])
+        mu = values[rows[:i.size], index[i]]
+        v = vectors[rows[:i.size], :, index[i]] * d
+        slope = -np.einsum("ni,nij,nj->n", v, assembly.mass_matrix(xi), v)
+        below = mu >= 0.0
+        a[i] = np.where(below, xi, a[i])
+        b[i] = np.where(below, b[i], xi)
+        fa[i] = np.where(below, mu, fa[i])
+        fb[i] = np.where(below, fb[i], mu)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            square = xi * xi - mu / slope
+            step = np.sqrt(np.where(square > 0, square, np.nan))
+            # where Newton leaves the bracket, the secant of mu over omega^2 across it
+            chord = a[i]**2 + fa[i] * (b[i]**2 - a[i]**2) / (fa[i] - fb[i])
+            secant = np.sqrt(np.where(chord > 0, chord, np.nan))
+        inside = np.isfinite(step) & (step > a[i]) & (step < b[i])
+        chord_inside = np.isfinite(secant) & (secant > a[i]) & (secant < b[i])
+        new = np.where(inside, step, np.where(chord_inside, secant, 0.5 * (a[i] + b[i])))
+        if step_number % 2:
+            # slow progress (a near-double root, a pole nearby): bisect this time
+            slow = (b[i] - a[i]) > 0.5 * width[i]
+            new = np.where(slow, 0.5 * (a[i] + b[i]), new)
+            width[i] = b[i] - a[i]
+        # converged: Newton's target is within a few ulps of this point or of an end of the bracket
+        # (one end converges onto the root while Newton from the other end lands just past it)
+        tolerance = 1e-15 * xi
+        with np.errstate(invalid="ignore"):
+            end = np.where(np.abs(step - a[i]) <= np.abs(step - b[i]), a[i], b[i])
+            at_end = np.isfinite(step) & (np.abs(step - end) <= tolerance)
+            converged = np.isfinite(step) & (np.abs(step - xi) <= tolerance)
+        new = np.where(converged, np.clip(step, a[i], b[i]), np.where(at_end, end, new))
+        settled = (mu == 0.0) | converged | at_end | (b[i] - a[i] <= 4e-16 * b[i])
+        x[i] = np.where(mu == 0.0, xi, new)
+        active[i[settled]] = False
+    return x
+
+
+def _isolated_roots(assembly, count):
+    """The lowest `count` flexible roots with their multiplicities.
+
+    Cells of the initial grid are split into 8 wherever a member's
+    clamped-clamped frequency (a pole of K) lies inside; a pole-free cell's
+    lowest root is found by `_newton_roots`; if the cell held more roots
+    than one, the counts just below and above that root tell its
+    multiplicity m (a jump of m within a relative 1e-12: an m-fold
+    frequency), and the rest of the cell is searched again.
     """
     target = RIGID_BODY_MODE_COUNT + count
-    low, high = _search_range(assembly, count)
-    points = 4 * count + 16
-    grid = np.linspace(math.sqrt(low), math.sqrt(high), points + 1)**2
-    grid[0], grid[-1] = low, high
-    counts, members = assembly.count(grid), assembly.member_count(grid)
-    lo, hi = grid[:-1], grid[1:]
-    clo, chi, mlo, mhi = counts[:-1], counts[1:], members[:-1], members[1:]
-    done = []
+    lo, hi, clo, chi, mlo, mhi = _initial_cells(assembly, count)
+    roots, multiplicities, below = [], [], []
     pieces = 8
-    for _ in range(200):
+    for _ in range(400):
         wanted = (chi > clo) & (clo < target)
-        lo, hi, clo, chi, mlo, mhi = (a[wanted] for a in (lo, hi, clo, chi, mlo, mhi))
-        repeated = hi - lo <= REPEATED_ROOT_WIDTH * hi
-        isolated = ((chi - clo == 1) | repeated) & (mlo == mhi)
-        done.append((lo[isolated], hi[isolated], clo[isolated], chi[isolated] - clo[isolated]))
-        split = ~isolated
-        if not np.any(split):
+        lo, hi, clo, chi, mlo, mhi = (c[wanted] for c in (lo, hi, clo, chi, mlo, mhi))
+        if lo.size == 0:
             break
-        if np.any(split & repeated):
-            raise RuntimeError("a natural frequency coincides with a member's clamped-clamped frequency")
-        lo, hi, clo, chi, mlo, mhi = (a[split] for a in (lo, hi, clo, chi, mlo, mhi))
-        edges = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, pieces + 1)
-        inner = edges[:, 1:-1].ravel()
-        cin = assembly.count(inner).reshape(-1, pieces - 1)
-        min_ = assembly.member_count(inner).reshape(-1, pieces - 1)
-        counts = np.concatenate([clo[:, None], cin, chi[:, None]], axis=1)
-        members = np.concatenate([mlo[:, None], min_, mhi[:, None]], axis=1)
-        lo, hi = edges[:, :-1].ravel(), edges[:, 1:].ravel()
-        clo, chi = counts[:, :-1].ravel(), counts[:, 1:].ravel()
-        mlo, mhi = members[:, :-1].ravel(), members[:, 1:].ravel()
+        poles = mlo != mhi
+        next_cells = []
+        if np.any(poles):
+            p_lo, p_hi, p_clo, p_chi, p_mlo, p_mhi = (c[poles] for c in (lo, hi, clo, chi, mlo, mhi))
+            if np.any(p_hi - p_lo <= REPEATED_ROOT_WIDTH * p_hi):
+                raise RuntimeError("a natural frequency coincides with a member's clamped-clamped frequency")
+            edges = p_lo[:, None] + (p_hi - p_lo)[:, None] * np.linspace(0.0, 1.0, pieces + 1)
+            inner = edges[:, 1:-1].ravel()
+            counts = np.concatenate([p_clo[:, None], assembly.count(inner).reshape(-1, pieces - 1),
+                                     p_chi[:, None]], axis=1)
+            members = np.concatenate([p_mlo[:, None], assembly.member_count(inner).reshape(-1, pieces - 1),
+                                      p_mhi[:, None]], axis=1)
+            next_cells.append((edges[:, :-1].ravel(), edges[:, 1:].ravel(), counts[:, :-1].ravel(),
+                               counts[:, 1:].ravel(), members[:, :-1].ravel(), members[:, 1:].ravel()))
+        clean = ~poles
+        if np.any(clean):
+            c_lo, c_hi, c_clo, c_chi, c_mlo = (c[clean] for c in (lo, hi, clo, chi, mlo))
+            root = _newton_roots(assembly, c_lo, c_hi)
+            single = c_chi - c_clo == 1
+            roots.append(root[single])
+            multiplicities.append(np.ones(np.count_nonzero(single), int))
+            below.append(c_clo[single])
+            many = ~single
+            if np.any(many):
+                r, m_lo, m_hi, m_clo, m_chi, m_m = (c[many] for c in (root, c_lo, c_hi, c_clo, c_chi, c_mlo))
+                minus = np.maximum(r * (1 - REPEATED_ROOT_WIDTH), m_lo)
+                plus = np.minimum(r * (1 + REPEATED_ROOT_WIDTH), m_hi)
+                around = assembly.count(np.concatenate([minus, plus]))
+                c_minus, c_plus = around[:r.size], around[r.size:]
+                jump = c_plus - c_minus
+                # the root at r holds `jump` roots (an m-fold frequency when jump > 1)
+                found = (jump >= 1) & (c_minus == m_clo)
+                roots.append(r[found])
+                multiplicities.append(jump[found])
+                below.append(c_minus[found])
+                # the rest of each cell: above the root (and below it, if round-off left roots there)
+                next_cells.append((plus, m_hi, c_plus, m_chi, m_m, m_m))
+                next_cells.append((m_lo, minus, m_clo, c_minus, m_m, m_m))
+        if not next_cells:
+            break
+        lo, hi, clo, chi, mlo, mhi = (np.concatenate([c[k] for c in next_cells]) for k in range(6))
     else:
         raise RuntimeError("could not isolate the natural frequencies")
-    lo, hi, clo, multiplicity = (np.concatenate([d[i] for d in done]) for i in range(4))
-    order = np.argsort(clo)
-    return lo[order], hi[order], clo[order], multiplicity[order]
-
-
-def _crossing(assembly, omega, index):
-    """The index-th eigenvalue (ascending) of D K(omega) D, for arrays omega and index of one shape."""
-    kd, _ = assembly.equilibrated(omega)
-    values = np.linalg.eigvalsh(kd)
-    return np.take_along_axis(values, index[:, None], axis=1)[:, 0]
-
-
-def _roots(assembly, lo, hi):
-    """The root in each pole-free isolating bracket, by a vectorized Anderson-Bjorck iteration.
-
-    At the root the (s+1)-th eigenvalue of D K D crosses zero (s = negative
-    eigenvalues at lo), once and only there: the count would change
-    anywhere else.
-    """
-    kd, _ = assembly.equilibrated(lo)
-    index = np.count_nonzero(np.linalg.eigvalsh(kd) < 0.0, axis=-1)
-    a, b = lo.copy(), hi.copy()
-    fa, fb = _crossing(assembly, a, index), _crossing(assembly, b, index)
-    # fa >= 0 > fb in exact arithmetic; round-off at an end is caught by the bisection fallback
-    active = (np.abs(b - a) > 4e-16 * b) & (fa != 0) & (fb != 0)
-    b = np.where(fa == 0, a, b)
-    for _ in range(100):
-        if not np.any(active):
-            break
-        i = np.flatnonzero(active)
-        ai, bi, fai, fbi = a[i], b[i], fa[i], fb[i]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = bi - fbi * (bi - ai) / (fbi - fai)
-        low, high = np.minimum(ai, bi), np.maximum(ai, bi)
-        bad = ~((c > low) & (c < high)) | (np.sign(fai) == np.sign(fbi))
-        c = np.where(bad, 0.5 * (ai + bi), c)
-        fc = _crossing(assembly, c, index[i])
-        crossed = np.sign(fc) != np.sign(fbi)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            m = 1.0 - fc / fbi
-        m = np.where(m > 0, m, 0.5)
-        a[i] = np.where(crossed, bi, ai)
-        fa[i] = np.where(crossed, fbi, fai * m)
-        b[i], fb[i] = c, fc
-        settled = (fc == 0) | (np.abs(b[i] - a[i]) <= 4e-16 * np.abs(c))
-        active[i[settled]] = False
-    return b
+    roots, multiplicities, below = (np.concatenate(v) for v in (roots, multiplicities, below))
+    order = np.argsort(below)
+    return roots[order], multiplicities[order]
 
 
 def _null_spaces(assembly, omegas, multiplicities):
@@ -297,15 +394,12 @@ def _null_spaces(assembly, omegas, multiplicities):
     return shapes
 
 
-def _mass_orthonormal(assembly, omega, vectors):
-    """Vectors of one eigenspace made mass-orthonormal (Cholesky of their Gram matrix)."""
-    m = len(vectors)
-    gram = np.empty((m, m))
-    for i in range(m):
-        for j in range(i, m):
-            gram[i, j] = gram[j, i] = assembly.mass_product(omega, vectors[i], omega, vectors[j])
-    lower = np.linalg.cholesky(gram)
-    return np.linalg.solve(lower, np.asarray(vectors))
+def _mass_orthonormal(mass, vectors):
+    """Vectors (m, size) of one eigenspace made orthonormal in `mass` (Cholesky of their Gram matrix)."""
+    vectors = np.asarray(vectors)
+    gram = vectors @ mass @ vectors.T
+    lower = np.linalg.cholesky(0.5 * (gram + gram.T))
+    return np.linalg.solve(lower, vectors)
 
 
 def _rigid_body_vectors(assembly):
@@ -573,12 +667,12 @@ def general_natural_modes(satellite, count):
     """
     count = count_at_least("count", count, 1, "flexible modes", MAX_MODE_SET)
     assembly = _Assembly(satellite)
-    lo, hi, _, multiplicity = _isolating_brackets(assembly, count)
-    roots = _roots(assembly, lo, hi)
+    roots, multiplicity = _isolated_roots(assembly, count)
     _, sign_scale = assembly.equilibrated(_cantilever_frequency_scale(satellite))
     omegas, vectors = [], []
-    for omega, m, shapes in zip(roots, multiplicity, _null_spaces(assembly, roots, multiplicity)):
-        for shape in _mass_orthonormal(assembly, omega, shapes):
+    masses = assembly.mass_matrix(roots)
+    for omega, mass, shapes in zip(roots, masses, _null_spaces(assembly, roots, multiplicity)):
+        for shape in _mass_orthonormal(mass, shapes):
             omegas.append(float(omega))
             scaled = shape / sign_scale
             vectors.append(shape if scaled[np.argmax(np.abs(scaled))] >= 0 else -shape)

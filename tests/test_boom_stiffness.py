@@ -16,6 +16,11 @@ Every check is against an independent source:
 - the energy identities of an exact dynamic stiffness (Wittrick & Williams
   1971; Williams & Kennedy 1988): -d(q^T K q)/d(omega^2) = kinetic mass of
   the exact shape, and q^T K q = strain - omega^2 mass;
+- the mass matrix -dK/d(omega^2) against a 100-digit mpmath central
+  difference of the mpmath member matrices, at omega = 0 against the
+  consistent mass matrices (Przemieniecki Eq. 11.30; rho_Ip L / 6 [[2, 1],
+  [1, 2]]), and its quadratic form against the quadrature kinetic energy
+  of the exact shape;
 - statics by hand: a tip moment about a1 bends u2 negative (theta_1 = -u2').
 """
 
@@ -33,6 +38,7 @@ from statespace import boom_stiffness
 from statespace.boom_stiffness import (
     SERIES_LIMIT, BoomAssembly, bending_clamped_count, bending_dynamic_stiffness, boom_assembly, boom_fields,
     boom_mass_product, boom_stiffness_product, clamped_root_count, member_clamped_count, nodal_dynamic_stiffness,
+    nodal_mass_matrix,
     root_dynamic_stiffness, tip_dof_names, tip_response, torsion_clamped_count, torsion_dynamic_stiffness)
 
 
@@ -731,6 +737,168 @@ def test_vectorized_bad_frequency_names_omega():
         with pytest.raises(ValueError, match="omega must be finite and >= 0"):
             member_clamped_count(omegas, assembly)
     assert nodal_dynamic_stiffness(np.zeros(0), assembly).shape == (0, 11, 11)
+
+
+# ---------------------------------------------------------------- the exact mass matrix -dK/d(omega^2)
+
+def mp_bending_of_square(w2, length, rho, ei):
+    """K = F A^-1 of EI u'''' = rho w2 u as an mpmath matrix at the caller's precision (w2 = omega^2 > 0)."""
+    lam = (mp.mpf(rho) * w2 / mp.mpf(ei)) ** mp.mpf(0.25)
+    L = mp.mpf(length)
+
+    def derivative(k, x):
+        z = lam * x
+        ch, sh, c, s = mp.cosh(z), mp.sinh(z), mp.cos(z), mp.sin(z)
+        table = [[ch, sh, c, s], [sh, ch, -s, c], [ch, sh, -c, -s], [sh, ch, s, -c]]
+        return [lam**k * value for value in table[k]]
+
+    nodal = mp.matrix([derivative(0, 0), derivative(1, 0), derivative(0, L), derivative(1, L)])
+    forces = mp.matrix([derivative(3, 0), [-v for v in derivative(2, 0)],
+                        [-v for v in derivative(3, L)], derivative(2, L)]) * mp.mpf(ei)
+    return forces * mp.inverse(nodal)
+
+
+def mp_torsion_of_square(w2, length, gj, rho_ip):
+    """GJ k / sin kL [[cos kL, -1], [-1, cos kL]], k^2 = rho_Ip w2 / GJ, as an mpmath matrix."""
+    k = mp.sqrt(mp.mpf(rho_ip) * w2 / mp.mpf(gj))
+    kl = k * mp.mpf(length)
+    scale = mp.mpf(gj) * k / mp.sin(kl)
+    return mp.matrix([[scale * mp.cos(kl), -scale], [-scale, scale * mp.cos(kl)]])
+
+
+def mp_mass(matrix_of_square, omega, digits, *parameters):
+    """-dK/d(omega^2) by a central difference of step 1e-30 omega^2 at `digits` + 70 digits (error ~1e-60)."""
+    with mp.workdps(digits + 70):
+        w2 = mp.mpf(omega) ** 2
+        h = w2 * mp.mpf(10) ** -30
+        difference = (matrix_of_square(w2 + h, *parameters) - matrix_of_square(w2 - h, *parameters)) / (2 * h)
+        n = difference.rows
+        return np.array([[-float(difference[i, j]) for j in range(n)] for i in range(n)])
+
+
+def consistent_bending_mass(length, rho):
+    L = length
+    return rho * L / 420 * np.array([[156, 22 * L, 54, -13 * L], [22 * L, 4 * L**2, 13 * L, -3 * L**2],
+                                     [54, 13 * L, 156, -22 * L], [-13 * L, -3 * L**2, -22 * L, 4 * L**2]])
+
+
+@pytest.mark.parametrize("beta", [1e-4, 1e-2, 0.5, 1.0, 1.4, SERIES_LIMIT * (1 - 1e-9), SERIES_LIMIT,
+                                  SERIES_LIMIT * (1 + 1e-9), 1.7, 3.0, 7.0, 50.0, 123.375, 300.0, 1000.0])
+def test_bending_mass_matches_mpmath_derivative(beta):
+    # L = 2 and rho = EI with a dyadic beta: omega = (beta / 2)^2 and the beta formed from it are exact
+    member = boom_assembly(replace(BARE, length=2.0, mass_per_length=3.1, bending_stiffness=(3.1, 9.0))).members[0]
+    omega = (beta / 2.0) ** 2
+    digits = int(40 + 0.87 * beta + 6 * max(0.0, -math.log10(beta)))
+    reference = mp_mass(mp_bending_of_square, omega, digits, 2.0, 3.1, 3.1)
+    got = member.mass_matrix(omega)
+    assert relative_error(got, reference) < 2e-15
+    assert np.array_equal(got, got.T)
+
+
+@pytest.mark.parametrize("beta", [0.3, 1.2, 2.0, 40.0, 300.0])
+def test_bending_mass_general_parameters(beta):
+    # a rounded beta (a few ulp, delta beta ~ beta eps) moves the matrix by its
+    # conditioning: K's beta * eps, and M ~ 1 / (sech - cos)^2 adds 2 |tan beta|
+    # per unit delta beta (cos beta = -0.022 at beta = 300)
+    member = boom_assembly(replace(BARE, length=LENGTH, mass_per_length=RHO, bending_stiffness=(EI, 1.0))).members[0]
+    omega = omega_of(beta)
+    digits = int(40 + 0.87 * beta + 6 * max(0.0, -math.log10(beta)))
+    reference = mp_mass(mp_bending_of_square, omega, digits, LENGTH, RHO, EI)
+    conditioning = 8 * beta * np.finfo(float).eps * (1 + 2 * abs(math.tan(beta)))
+    assert relative_error(member.mass_matrix(omega), reference) < 2e-15 + conditioning
+
+
+@pytest.mark.parametrize("kl", [1e-6, 0.3, 0.5 * (1 - 1e-9), 0.5, 0.7, 3.0, 3.2, 40.0, 1.0e3])
+def test_torsion_mass_matches_mpmath_derivative(kl):
+    # L = 1 and rho_Ip = GJ: kL = omega exactly
+    torsion = boom_assembly(Boom(length=1.0, torsional_stiffness=2.3, polar_inertia_per_length=2.3)).members[2]
+    assert torsion.kind == "torsion"
+    reference = mp_mass(mp_torsion_of_square, kl, 40, 1.0, 2.3, 2.3)
+    assert relative_error(torsion.mass_matrix(kl), reference) < 2e-15
+
+
+def test_mass_at_zero_frequency_is_the_consistent_mass():
+    boom = Boom()
+    assembly = boom_assembly(boom)
+    m0 = nodal_mass_matrix(0.0, assembly)
+    L = boom.length
+    # Przemieniecki Eq. 11.30 in each plane, and rho_Ip L / 6 [[2, 1], [1, 2]] for the twist
+    for plane in assembly.members[:2]:
+        assert relative_error(plane.gather @ m0 @ plane.gather.T - plane.gather @ assembly.mass @ plane.gather.T,
+                              consistent_bending_mass(L, boom.mass_per_length)) < 1e-15
+    torsion = assembly.members[2]
+    twist = torsion.gather @ (m0 - assembly.mass) @ torsion.gather.T
+    assert relative_error(twist, boom.polar_inertia_per_length * L / 6 * np.array([[2.0, 1.0], [1.0, 2.0]])) < 1e-15
+    # the whole matrix: the members' consistent masses plus the constant inertia
+    expected = assembly.mass + sum(m.gather.T @ m.mass_matrix(0.0) @ m.gather for m in assembly.members)
+    assert relative_error(m0, expected) <= 1e-16
+    # a rigid translation along a1 of root and tip: rho L + m_t (the Hermite cubic's shape is rigid)
+    q = np.zeros(11)
+    q[[1, 6]] = 1.0
+    assert math.isclose(q @ m0 @ q, boom.mass_per_length * L + boom.tip_mass, rel_tol=1e-15)
+    # a massless boom has only its tip body at any frequency
+    massless = replace(boom, mass_per_length=0.0, polar_inertia_per_length=0.0)
+    assert np.array_equal(nodal_mass_matrix(37.0, massless), boom_assembly(massless).mass)
+
+
+# plane 1 (EI_1 = 3, rho = 0.8, L = 2): beta = L (rho / EI)^(1/4) sqrt(omega); plane 2 and torsion on other scales
+MASS_BETAS = [1e-4, 0.05, 0.9, 1.49, 1.51, 2.5, 6.0, 20.0, 90.0, 300.0]
+
+
+@pytest.mark.parametrize("torsional_stiffness", [5.0, None])
+def test_mass_quadratic_form_is_the_kinetic_energy_of_the_exact_shape(torsional_stiffness):
+    # Wittrick-Williams / Rayleigh: q^T (-dK/d omega^2) q = mass of the exact dynamic shape (by quadrature)
+    boom = Boom(torsional_stiffness=torsional_stiffness)
+    assembly = boom_assembly(boom)
+    scale = boom.length * (boom.mass_per_length / boom.bending_stiffness[0]) ** 0.25
+    omegas = (np.array(MASS_BETAS) / scale) ** 2
+    twist = omegas * boom.length * math.sqrt(boom.polar_inertia_per_length / 5.0)
+    assert twist.min() < 0.5 < twist.max()                   # both torsion branches
+    rng = np.random.default_rng(17)
+    masses = nodal_mass_matrix(omegas, assembly)
+    for omega, m in zip(omegas, masses):
+        for _ in range(2):
+            q = rng.standard_normal(assembly.size)
+            quadrature = boom_mass_product(omega, q, omega, q, assembly)
+            assert quadrature > 0
+            assert math.isclose(q @ m @ q, quadrature, rel_tol=1e-12)
+        # and the bilinear form between two nodal vectors at one frequency
+        qa, qb = rng.standard_normal((2, assembly.size))
+        scale_ab = math.sqrt(boom_mass_product(omega, qa, omega, qa, assembly)
+                             * boom_mass_product(omega, qb, omega, qb, assembly))
+        assert abs(qa @ m @ qb - boom_mass_product(omega, qa, omega, qb, assembly)) < 1e-12 * scale_ab
+
+
+@pytest.mark.parametrize("torsional_stiffness", [5.0, None])
+def test_vectorized_mass_equals_scalar_and_the_member_sum(torsional_stiffness):
+    boom = Boom(torsional_stiffness=torsional_stiffness)
+    assembly = boom_assembly(boom)
+    omegas = VECTOR_OMEGAS
+    stacked = nodal_mass_matrix(omegas, assembly)
+    assert stacked.shape == (omegas.size, assembly.size, assembly.size)
+    assert np.array_equal(stacked, np.swapaxes(stacked, -1, -2))
+    for omega, m in zip(omegas, stacked):
+        assert np.array_equal(m, nodal_mass_matrix(omega, assembly))
+        assert np.array_equal(m, nodal_mass_matrix(float(omega), boom))
+    members = sum(m.gather.T @ m.mass_matrix(omegas) @ m.gather for m in assembly.members)
+    expected = assembly.mass + members
+    scale = np.abs(expected).max(axis=(1, 2))
+    assert np.all(np.abs(stacked - expected).max(axis=(1, 2)) <= 4e-16 * scale)
+    # all frequencies on one side of each limit take the fast paths; the same bits
+    for part in (omegas[omegas < 0.2], omegas[omegas > 40.0]):
+        assert np.array_equal(nodal_mass_matrix(part, assembly), nodal_mass_matrix(list(part), boom))
+        assert np.array_equal(nodal_mass_matrix(part, assembly), stacked[np.isin(omegas, part)])
+
+
+def test_mass_at_a_member_pole_is_not_finite_and_bad_omega_is_refused():
+    # torsion pole kL = pi (L = 1, rho_Ip = GJ: kL = omega)
+    boom = Boom(length=1.0, torsional_stiffness=2.3, polar_inertia_per_length=2.3)
+    near = nodal_mass_matrix(math.pi * (1 - 1e-12), boom)
+    assert np.abs(near).max() > 1e10
+    assert nodal_mass_matrix(np.zeros(0), boom).shape == (0, 11, 11)
+    for omegas in (-1.0, [1.0, float("nan")]):
+        with pytest.raises(ValueError, match="omega must be finite and >= 0"):
+            nodal_mass_matrix(omegas, boom)
 
 
 # ---------------------------------------------------------------- interface

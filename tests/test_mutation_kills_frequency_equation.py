@@ -55,3 +55,43 @@ def test_clamped_mode_shapes_meet_their_boundary_conditions(family, ratio, pinne
     np.testing.assert_allclose(at(0.0, 1), 0.0, atol=1e-9)
     np.testing.assert_allclose(at(1.0, 2), 0.0, atol=1e-9)
     np.testing.assert_allclose(at(1.0, 0 if pinned else 3), 0.0, atol=1e-9)
+
+
+def test_a_bracket_holding_many_roots_is_split_into_single_root_brackets():
+    """_isolate handed one wide cell [0.5, 14] holding the four clamped-free roots.
+
+    The family solver's grid of pi/4 never hands it more than one root per
+    cell for ordinary satellites, so its subdivision branch is checked here
+    directly: every bracket it returns holds exactly one of the textbook
+    roots (by brentq on 1 + cos b cosh b), with the right count below it.
+    """
+    from statespace.frequency_equation import _isolate, roots_below
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    lo, hi, below = _isolate(boundary, np.array([0.5]), np.array([14.0]),
+                             roots_below(np.array([0.5]), boundary), roots_below(np.array([14.0]), boundary))
+    assert list(below) == [0, 1, 2, 3]
+    for a, b, root in zip(lo, hi, CLAMPED_FREE):
+        assert a < root < b
+        assert b - a <= (14.0 - 0.5) / 8             # split at least once, into eighths
+    np.testing.assert_array_equal(roots_below(lo, boundary), below)
+    np.testing.assert_array_equal(roots_below(hi, boundary), below + 1)
+
+
+def test_two_cells_of_several_roots_each_are_isolated_and_sorted():
+    """Two cells given out of order, [8, 14] (roots 3, 4) before [0.5, 8] (roots 1, 2): sorted output."""
+    from statespace.frequency_equation import _isolate, roots_below
+    boundary = BoomBoundary("antisymmetric", root_inertia_ratio=math.inf)
+    lower, upper = np.array([8.0, 0.5]), np.array([14.0, 8.0])
+    lo, hi, below = _isolate(boundary, lower, upper, roots_below(lower, boundary), roots_below(upper, boundary))
+    assert list(below) == [0, 1, 2, 3]
+    assert np.all((lo < CLAMPED_FREE) & (CLAMPED_FREE < hi))
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf])
+def test_an_infinite_radius_ratio_is_refused(value):
+    """inf is a legal mass or inertia ratio (a clamp), not a radius: refused with its own message."""
+    message = "radius_ratio must be finite" if value > 0 else "radius_ratio must be in \\[0, inf\\]"
+    with pytest.raises(ValueError, match=message):
+        BoomBoundary("antisymmetric", radius_ratio=value)
+    with pytest.raises(ValueError, match="^radius_ratio must be finite$"):
+        BoomBoundary("symmetric", radius_ratio=math.inf)

@@ -145,3 +145,25 @@ def test_one_mode_passes_its_boom_on():
     np.testing.assert_allclose(mode.boom_curvature(z, boom=2), -modes.boom_curvature(z)[1], rtol=1e-14)
     np.testing.assert_allclose(mode.bending_moment(z, boom=2), -modes.bending_moment(z)[1], rtol=1e-14)
     assert np.all(np.abs(mode.bending_moment(z[:2])) > 0)
+
+
+@pytest.mark.parametrize("failure", ["linalg", "nan", "zero"])
+def test_a_breakdown_of_the_root_solver_is_a_named_error(monkeypatch, failure):
+    """No satellite is known that makes the exact solver break down, so the breakdown is forced:
+    a LinAlgError, or non-finite or non-positive roots, must become a ValueError naming the ratios."""
+    import statespace.modes as modes_module
+
+    def broken(boundaries, count):
+        if failure == "linalg":
+            raise np.linalg.LinAlgError("Singular matrix")
+        value = np.nan if failure == "nan" else 0.0
+        return np.full(count, value), np.array(["symmetric"] * count, dtype=object)
+
+    monkeypatch.setattr(modes_module, "_lowest_roots", broken)
+    reason = "Singular matrix" if failure == "linalg" else "non-finite or non-positive roots"
+    with pytest.raises(ValueError) as raised:
+        modes_module.natural_modes(Satellite.ats_d(), 3)
+    message = str(raised.value)
+    assert message.startswith(f"the exact solver broke down ({reason}) for the ratios of this satellite (")
+    assert "symmetric family, tip mass ratio" in message and "; antisymmetric family" in message
+    assert message.endswith("they are beyond what it resolves")
