@@ -313,6 +313,8 @@ def _newton_roots(assembly, lo, hi):
         settled = (mu == 0.0) | converged | at_end | (b[i] - a[i] <= 4e-16 * b[i])
         x[i] = np.where(mu == 0.0, xi, new)
         active[i[settled]] = False
+    if np.any(active):
+        raise RuntimeError(f"the root search did not converge near {x[active][0]:.15g} rad/s")
     return x
 
 

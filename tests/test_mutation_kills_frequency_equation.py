@@ -95,3 +95,23 @@ def test_an_infinite_radius_ratio_is_refused(value):
         BoomBoundary("antisymmetric", radius_ratio=value)
     with pytest.raises(ValueError, match="^radius_ratio must be finite$"):
         BoomBoundary("symmetric", radius_ratio=math.inf)
+
+
+def test_ends_of_one_sign_fall_back_to_bisection_on_the_count(monkeypatch):
+    """_refine's fallback: when round-off at a bracket's end gives both ends the determinant's sign,
+    the root is bisected on the Wittrick-Williams count instead.  Forced here by making the first
+    evaluation (the bracket's ends) return |det|; the roots must still be the textbook ones."""
+    import statespace.frequency_equation as fe
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    lo, hi = np.array([1.0, 4.0, 7.0]), np.array([2.5, 5.5, 8.5])
+    real = fe.frequency_determinant
+    calls = []
+
+    def same_sign_at_the_ends(beta, b):
+        calls.append(1)
+        value = real(beta, b)
+        return np.abs(value) if len(calls) <= 2 else value
+
+    monkeypatch.setattr(fe, "frequency_determinant", same_sign_at_the_ends)
+    roots = fe._refine(boundary, lo, hi)
+    np.testing.assert_allclose(roots, CLAMPED_FREE[:3], rtol=4e-15)
