@@ -55,6 +55,10 @@ those of the satellite (rad/s; slug, ft, lb or kg, m, N).
 
 __all__ = [
     "SERIES_LIMIT",
+    "bending_entries",
+    "bending_entry_rates",
+    "torsion_entries",
+    "torsion_entry_rates",
     "BoomFields",
     "bending_dynamic_stiffness",
     "bending_clamped_count",
@@ -263,6 +267,34 @@ def _bending_entries(beta):
     large = ~small
     entries[large] = _bending_closed_entries(beta[large])
     return entries
+
+
+def bending_entries(beta):
+    """The six dimensionless entries of a bending member's matrix at beta = lambda L, shape beta.shape + (6,).
+
+    (k11, k12, k13, k14, k22, k24): the physical matrix is EI / L^3 times
+    [[k11, k12 L, k13, k14 L], [., k22 L^2, -k14 L, k24 L^2], [., ., k11, -k12 L],
+    [., ., ., k22 L^2]]; any array shape of beta >= 0.
+    """
+    return _bending_entries(beta)
+
+
+def bending_entry_rates(beta):
+    """d/d(beta^4) of `bending_entries`, shape beta.shape + (6,)."""
+    return _bending_rates(np.asarray(beta, float))
+
+
+def torsion_entries(theta):
+    """(theta cot theta, theta / sin theta) at theta = omega L sqrt(rho_Ip / GJ), shape theta.shape + (2,).
+
+    The physical matrix is GJ / L [[e0, -e1], [-e1, e0]].
+    """
+    return _torsion_entries(theta)
+
+
+def torsion_entry_rates(theta):
+    """d/d(theta^2) of `torsion_entries`, shape theta.shape + (2,)."""
+    return _torsion_rates(theta)
 
 
 def _torsion_entries(theta):
@@ -703,6 +735,45 @@ class BoomAssembly:
     def size(self):
         """6 + nt, the order of the nodal matrix."""
         return 6 + len(self.tip_dof_names)
+
+    @property
+    def bending_lengths(self):
+        """L of each bending member, shape (nb,) (ft or m)."""
+        return self._tables.bending_length
+
+    @property
+    def bending_scales(self):
+        """(rho / EI)^(1/4) of each bending member, shape (nb,): beta = L sqrt(omega) times this."""
+        return self._tables.bending_scale
+
+    @property
+    def torsion(self):
+        """(L, sqrt(rho_Ip / GJ)) of the torsion member (theta = omega times their product), or None."""
+        return self._tables.twist
+
+    def entry_basis(self):
+        """The nodal matrices as linear maps of the members' dimensionless entries.
+
+        Returns
+        -------
+        stiffness : ndarray, shape (E, 6 + nt, 6 + nt)
+            K(omega) = sum_j e_j(omega) stiffness[j] - omega^2 mass, with
+            e = (`bending_entries` of each bending member, then
+            `torsion_entries` of the torsion member), E = 6 nb (+ 2).
+        rates : ndarray, shape (E, 6 + nt, 6 + nt)
+            -dK/d(omega^2) = sum_j r_j(omega) rates[j] + mass, with r the
+            `bending_entry_rates` and `torsion_entry_rates` in the same order.
+        mass : ndarray, shape (6 + nt, 6 + nt)
+            As the attribute `mass`.
+        """
+        t = self._tables
+        count = 6 * len(t.bending_length) + (2 if t.twist is not None else 0)
+        stiffness = np.zeros((count, self.size * self.size))
+        rates = np.zeros((count, self.size * self.size))
+        np.add.at(stiffness, (t.source, t.positions), t.factor * t.coefficient)
+        np.add.at(rates, (t.source, t.positions), t.factor * t.rate_coefficient)
+        shape = (count, self.size, self.size)
+        return stiffness.reshape(shape), rates.reshape(shape), np.array(self.mass)
 
 
 class _Tables(NamedTuple):

@@ -85,16 +85,62 @@ class _Assembly:
             gather[:6, :6] = t
             gather[6:, start:start + nt] = np.eye(nt)
             self.gathers.append(gather)
+        self._fuse_members()
+
+    def _fuse_members(self):
+        """Every member of every boom as one linear map from its dimensionless entries to K.
+
+        Each boom's K is sum_j entry_j(omega) B_j - omega^2 M with constant
+        B_j and M (`statespace.boom_stiffness.BoomAssembly`); carried to the
+        body by P_k, K(omega) = e(omega) . C - omega^2 M_total with
+        C_j = P_k^T B_j P_k, so the entries of all members of all booms are
+        computed together, in one pass for any number of frequencies.
+        """
+        n_bending = sum(len(p.bending_lengths) for p in self.parts)
+        n_torsion = sum(p.torsion is not None for p in self.parts)
+        entries = 6 * n_bending + 2 * n_torsion
+        stiffness = np.zeros((entries, self.size, self.size))
+        rates = np.zeros((entries, self.size, self.size))
+        constant = np.zeros((self.size, self.size))
+        constant[:6, :6] = self.body_mass_matrix
+        lengths, scales, twists = [], [], []
+        b = t = 0
+        for part, gather in zip(self.parts, self.gathers):
+            local_k, local_m, mass = part.entry_basis()
+            nb = len(part.bending_lengths)
+            index = list(range(6 * b, 6 * (b + nb)))
+            if part.torsion is not None:
+                index += [6 * n_bending + 2 * t, 6 * n_bending + 2 * t + 1]
+                twists.append(part.torsion)
+                t += 1
+            b += nb
+            lengths += list(part.bending_lengths)
+            scales += list(part.bending_scales)
+            stiffness[index] += gather.T @ local_k @ gather
+            rates[index] += gather.T @ local_m @ gather
+            constant += gather.T @ mass @ gather
+        self._bending = (np.array(lengths), np.array(scales))
+        self._twists = np.array(twists).reshape(-1, 2)
+        self._stiffness_basis = stiffness.reshape(entries, -1)
+        self._rate_basis = rates.reshape(entries, -1)
+        self._constant_mass = constant
+
+    def _entries(self, omega, rates=False):
+        lengths, scales = self._bending
+        beta = lengths * (np.sqrt(omega)[:, None] * scales)
+        theta = omega[:, None] * (self._twists[:, 0] * self._twists[:, 1])
+        if rates:
+            parts = [bs.bending_entry_rates(beta), bs.torsion_entry_rates(theta)]
+        else:
+            parts = [bs.bending_entries(beta), bs.torsion_entries(theta)]
+        return np.concatenate([p.reshape(omega.size, -1) for p in parts], axis=1)
 
     def matrix(self, omega):
         """The assembled nodal dynamic stiffness, shape (size, size), or (n, size, size) for n frequencies."""
         omega = np.asarray(omega, float)
         flat = np.atleast_1d(omega)
-        k = np.zeros((flat.size, self.size, self.size))
-        k[:, :6, :6] = -flat[:, None, None]**2 * self.body_mass_matrix
-        for part, gather in zip(self.parts, self.gathers):
-            kb = bs.nodal_dynamic_stiffness(flat, part)
-            k += gather.T @ kb @ gather
+        k = (self._entries(flat) @ self._stiffness_basis).reshape(flat.size, self.size, self.size)
+        k -= (flat * flat)[:, None, None] * self._constant_mass
         k = 0.5 * (k + np.swapaxes(k, -1, -2))
         return k if omega.ndim else k[0]
 
@@ -108,10 +154,8 @@ class _Assembly:
         """
         omega = np.asarray(omega, float)
         flat = np.atleast_1d(omega)
-        m = np.zeros((flat.size, self.size, self.size))
-        m[:, :6, :6] = self.body_mass_matrix
-        for part, gather in zip(self.parts, self.gathers):
-            m += gather.T @ bs.nodal_mass_matrix(flat, part) @ gather
+        m = (self._entries(flat, rates=True) @ self._rate_basis).reshape(flat.size, self.size, self.size)
+        m += self._constant_mass
         m = 0.5 * (m + np.swapaxes(m, -1, -2))
         return m if omega.ndim else m[0]
 
