@@ -115,3 +115,14 @@ def test_ends_of_one_sign_fall_back_to_bisection_on_the_count(monkeypatch):
     monkeypatch.setattr(fe, "frequency_determinant", same_sign_at_the_ends)
     roots = fe._refine(boundary, lo, hi)
     np.testing.assert_allclose(roots, CLAMPED_FREE[:3], rtol=4e-15)
+
+
+def test_a_cell_of_exactly_two_roots_is_split():
+    """[1, 5.5] holds the first two clamped-free roots: both come back, each in its own bracket."""
+    from statespace.frequency_equation import _isolate, roots_below
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    lower, upper = np.array([1.0]), np.array([5.5])
+    assert list(roots_below(upper, boundary) - roots_below(lower, boundary)) == [2]
+    lo, hi, below = _isolate(boundary, lower, upper, roots_below(lower, boundary), roots_below(upper, boundary))
+    assert list(below) == [0, 1]
+    assert np.all((lo < CLAMPED_FREE[:2]) & (CLAMPED_FREE[:2] < hi))
