@@ -252,18 +252,13 @@ def _upper_estimate(satellite, target):
     """
     members = sum(2 + (b.torsional_stiffness is not None) for b in satellite.booms)
     scale = _cantilever_frequency_scale(satellite)
-    low, high = scale, scale
-    while _member_wavenumbers(satellite, high) - members < target:
-        high *= 4.0
-        if not math.isfinite(high):
-            raise ValueError("no upper bound on the frequencies found")
-    for _ in range(60):                       # bisection on a log scale: cheap arithmetic
-        mid = math.sqrt(low * high)
-        if _member_wavenumbers(satellite, mid) - members < target:
-            low = mid
-        else:
-            high = mid
-    return high
+    # a geometric grid of ratio 2^(1/8) (the estimate may end 9 % high), 8 decades per try
+    for decades in range(8, 800, 8):
+        candidates = scale * 2.0 ** np.arange(0.0, 3.33 * decades, 1.0 / 8)
+        enough = np.flatnonzero(_member_wavenumbers(satellite, candidates) - members >= target)
+        if enough.size:
+            return float(candidates[enough[0]])
+    raise ValueError("no upper bound on the frequencies found")
 
 
 def _initial_cells(assembly, count):
@@ -365,26 +360,28 @@ def _newton_roots(assembly, lo, hi):
 def _isolated_roots(assembly, count):
     """The lowest `count` flexible roots with their multiplicities.
 
-    Cells of the initial grid are split into 8 wherever a member's
-    clamped-clamped frequency (a pole of K) lies inside; a pole-free cell's
-    lowest root is found by `_newton_roots`; if the cell held more roots
-    than one, the counts just below and above that root tell its
-    multiplicity m (a jump of m within a relative 1e-12: an m-fold
-    frequency), and the rest of the cell is searched again.
+    Cells of the initial grid are split into 8 (one batched count) wherever
+    a member's clamped-clamped frequency (a pole of K) lies inside, and where
+    a cell holds several roots, twice at most; then one batched
+    `_newton_roots` finds the lowest root of every cell.  In a cell that
+    still holds several roots, the counts just below and above that root
+    give its multiplicity m (a jump of m within a relative 1e-12: an m-fold
+    frequency), and the rest of the cell goes round again.
     """
     target = RIGID_BODY_MODE_COUNT + count
     lo, hi, clo, chi, mlo, mhi = _initial_cells(assembly, count)
+    splits = np.zeros(lo.size, int)
     roots, multiplicities, below = [], [], []
     pieces = 8
     for _ in range(400):
         wanted = (chi > clo) & (clo < target)
-        lo, hi, clo, chi, mlo, mhi = (c[wanted] for c in (lo, hi, clo, chi, mlo, mhi))
+        lo, hi, clo, chi, mlo, mhi, splits = (c[wanted] for c in (lo, hi, clo, chi, mlo, mhi, splits))
         if lo.size == 0:
             break
         poles = mlo != mhi
-        next_cells = []
-        if np.any(poles):
-            p_lo, p_hi, p_clo, p_chi, p_mlo, p_mhi = (c[poles] for c in (lo, hi, clo, chi, mlo, mhi))
+        split = poles | ((chi - clo > 1) & (splits < 2))
+        if np.any(split):
+            p_lo, p_hi, p_clo, p_chi, p_mlo, p_mhi, p_s = (c[split] for c in (lo, hi, clo, chi, mlo, mhi, splits))
             if np.any(p_hi - p_lo <= REPEATED_ROOT_WIDTH * p_hi):
                 raise RuntimeError("a natural frequency coincides with a member's clamped-clamped frequency")
             edges = p_lo[:, None] + (p_hi - p_lo)[:, None] * np.linspace(0.0, 1.0, pieces + 1)
@@ -393,35 +390,39 @@ def _isolated_roots(assembly, count):
                                      p_chi[:, None]], axis=1)
             members = np.concatenate([p_mlo[:, None], assembly.member_count(inner).reshape(-1, pieces - 1),
                                       p_mhi[:, None]], axis=1)
-            next_cells.append((edges[:, :-1].ravel(), edges[:, 1:].ravel(), counts[:, :-1].ravel(),
-                               counts[:, 1:].ravel(), members[:, :-1].ravel(), members[:, 1:].ravel()))
-        clean = ~poles
-        if np.any(clean):
-            c_lo, c_hi, c_clo, c_chi, c_mlo = (c[clean] for c in (lo, hi, clo, chi, mlo))
-            root = _newton_roots(assembly, c_lo, c_hi)
-            single = c_chi - c_clo == 1
-            roots.append(root[single])
-            multiplicities.append(np.ones(np.count_nonzero(single), int))
-            below.append(c_clo[single])
-            many = ~single
-            if np.any(many):
-                r, m_lo, m_hi, m_clo, m_chi, m_m = (c[many] for c in (root, c_lo, c_hi, c_clo, c_chi, c_mlo))
-                minus = np.maximum(r * (1 - REPEATED_ROOT_WIDTH), m_lo)
-                plus = np.minimum(r * (1 + REPEATED_ROOT_WIDTH), m_hi)
-                around = assembly.count(np.concatenate([minus, plus]))
-                c_minus, c_plus = around[:r.size], around[r.size:]
-                jump = c_plus - c_minus
-                # the root at r holds `jump` roots (an m-fold frequency when jump > 1)
-                found = (jump >= 1) & (c_minus == m_clo)
-                roots.append(r[found])
-                multiplicities.append(jump[found])
-                below.append(c_minus[found])
-                # the rest of each cell: above the root (and below it, if round-off left roots there)
-                next_cells.append((plus, m_hi, c_plus, m_chi, m_m, m_m))
-                next_cells.append((m_lo, minus, m_clo, c_minus, m_m, m_m))
-        if not next_cells:
+            keep = ~split
+            lo = np.concatenate([lo[keep], edges[:, :-1].ravel()])
+            hi = np.concatenate([hi[keep], edges[:, 1:].ravel()])
+            clo = np.concatenate([clo[keep], counts[:, :-1].ravel()])
+            chi = np.concatenate([chi[keep], counts[:, 1:].ravel()])
+            mlo = np.concatenate([mlo[keep], members[:, :-1].ravel()])
+            mhi = np.concatenate([mhi[keep], members[:, 1:].ravel()])
+            splits = np.concatenate([splits[keep], np.repeat(p_s + 1, pieces)])
+            continue
+        root = _newton_roots(assembly, lo, hi)
+        single = chi - clo == 1
+        roots.append(root[single])
+        multiplicities.append(np.ones(np.count_nonzero(single), int))
+        below.append(clo[single])
+        many = ~single
+        if not np.any(many):
             break
-        lo, hi, clo, chi, mlo, mhi = (np.concatenate([c[k] for c in next_cells]) for k in range(6))
+        r, m_lo, m_hi, m_clo, m_chi, m_m = (c[many] for c in (root, lo, hi, clo, chi, mlo))
+        minus = np.maximum(r * (1 - REPEATED_ROOT_WIDTH), m_lo)
+        plus = np.minimum(r * (1 + REPEATED_ROOT_WIDTH), m_hi)
+        around = assembly.count(np.concatenate([minus, plus]))
+        c_minus, c_plus = around[:r.size], around[r.size:]
+        jump = c_plus - c_minus
+        # the root at r holds `jump` roots (an m-fold frequency when jump > 1)
+        found = (jump >= 1) & (c_minus == m_clo)
+        roots.append(r[found])
+        multiplicities.append(jump[found])
+        below.append(c_minus[found])
+        # the rest of each cell: above the root (and below it, if round-off left roots there)
+        lo, hi = np.concatenate([plus, m_lo]), np.concatenate([m_hi, minus])
+        clo, chi = np.concatenate([c_plus, m_clo]), np.concatenate([m_chi, c_minus])
+        mlo = mhi = np.concatenate([m_m, m_m])
+        splits = np.zeros(lo.size, int)
     else:
         raise RuntimeError("could not isolate the natural frequencies")
     roots, multiplicities, below = (np.concatenate(v) for v in (roots, multiplicities, below))
@@ -505,17 +506,17 @@ def _unit_rigid_motions(centre):
     return rigid
 
 
-def _participation(assembly, body_vector):
+def _participation(assembly, body_vectors):
     """Participation of a flexible mode in the rigid translations and rotations about the centre of mass.
 
     A flexible mode of the free satellite carries no net momentum, so its
     participation in each rigid-body motion is shared between body and
     booms with opposite signs; the booms' and tips' share, -q_b^T M_body
     R_j, is the one that tends to the cantilever (hub-fixed) participation
-    as the body grows heavy.  Returns (3 translations, 3 rotations).
+    as the body grows heavy.  `body_vectors` (N, 6); returns (N, 6): 3 translations, 3 rotations.
     """
     rigid = _unit_rigid_motions(np.asarray(assembly.satellite.centre_of_mass, float))
-    return -(body_vector @ assembly.body_mass_matrix @ rigid)
+    return -(np.asarray(body_vectors).reshape(-1, 6) @ assembly.body_mass_matrix @ rigid)
 
 
 @dataclass(frozen=True)
@@ -729,6 +730,6 @@ def general_natural_modes(satellite, count):
              @ _unit_rigid_motions(np.asarray(satellite.centre_of_mass, float)))
     rigid = GeneralModes(assembly, np.zeros(6, int), np.zeros(6), rigid_vectors, rigid_labels, whole)
     labels = tuple(f"flexible {i + 1}" for i in range(len(omegas)))
-    participation = [_participation(assembly, v[:6]) for v in vectors]
+    participation = _participation(assembly, np.asarray(vectors).reshape(len(omegas), -1)[:, :6])
     return GeneralModes(assembly, np.arange(1, len(omegas) + 1), omegas, vectors, labels,
                         participation, rigid=rigid)

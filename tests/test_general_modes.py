@@ -190,3 +190,20 @@ def test_stations_off_the_boom_are_refused():
         modes[0].fields("sail_1", [6.0])
     with pytest.raises(ValueError, match="boom must be one of"):
         modes[0].fields("mast", [1.0])
+
+
+def test_no_root_missed_or_doubled_up_to_100_modes():
+    """The 100 lowest modes of the cross (pairs, torsion, tip bodies): each distinct frequency sits
+    where the Wittrick-Williams count rises by exactly its multiplicity, and the count between
+    neighbours equals the number of frequencies listed below (6 rigid modes included)."""
+    from statespace.general_modes import _Assembly
+    sat = cross()
+    omega = general_natural_modes(sat, 100).omega_rad_s
+    assert omega.size == 100 and np.all(np.diff(omega) >= 0)
+    distinct, first = np.unique(omega, return_index=True)
+    multiplicity = np.diff(np.append(first, omega.size))
+    counts = _Assembly(sat).count(np.concatenate([distinct * (1 - 1e-9), distinct * (1 + 1e-9)]))
+    below, above = counts[:distinct.size], counts[distinct.size:]
+    np.testing.assert_array_equal(below, 6 + first)
+    np.testing.assert_array_equal(above - below, multiplicity)
+    assert multiplicity.max() == 2 and (multiplicity == 2).sum() >= 10
