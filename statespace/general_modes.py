@@ -300,10 +300,16 @@ def _newton_roots(assembly, lo, hi):
     at lo, held fixed (a congruence: mu >= 0 before the root, < 0 after, and
     zero only there).  d mu / d omega^2 = -v^T D M D v with M = -dK/d
     omega^2 exact; a step leaving the bracket is replaced by bisection.
+
+    Returns the roots and, per cell, the eigen-decomposition of D K D, D and
+    the mass -dK/d omega^2 at the last step (the shapes come from them).
     """
     n = lo.size
+    size = assembly.size
+    last = dict(values=np.empty((n, size)), vectors=np.empty((n, size, size)),
+                scale=np.empty((n, size)), mass=np.empty((n, size, size)))
     if n == 0:
-        return lo.copy()
+        return lo.copy(), last
     rows = np.arange(n)
     kd, scale = assembly.equilibrated(lo)
     start = np.linalg.eigvalsh(kd)
@@ -319,9 +325,12 @@ def _newton_roots(assembly, lo, hi):
             break
         xi, d = x[i], scale[i]
         values, vectors = np.linalg.eigh(assembly.matrix(xi) * d[:, :, None] * d[:, None, :])
+        mass = assembly.mass_matrix(xi)
+        # kept: at the last step, within an ulp or two of the root, they give the shapes and their mass
+        last["values"][i], last["vectors"][i], last["scale"][i], last["mass"][i] = values, vectors, d, mass
         mu = values[rows[:i.size], index[i]]
         v = vectors[rows[:i.size], :, index[i]] * d
-        slope = -np.einsum("ni,nij,nj->n", v, assembly.mass_matrix(xi), v)
+        slope = -np.einsum("ni,nij,nj->n", v, mass, v)
         below = mu >= 0.0
         a[i] = np.where(below, xi, a[i])
         b[i] = np.where(below, b[i], xi)
@@ -354,7 +363,7 @@ def _newton_roots(assembly, lo, hi):
         active[i[settled]] = False
     if np.any(active):
         raise RuntimeError(f"the root search did not converge near {x[active][0]:.15g} rad/s")
-    return x
+    return x, last
 
 
 def _isolated_roots(assembly, count):
@@ -371,7 +380,7 @@ def _isolated_roots(assembly, count):
     target = RIGID_BODY_MODE_COUNT + count
     lo, hi, clo, chi, mlo, mhi = _initial_cells(assembly, count)
     splits = np.zeros(lo.size, int)
-    roots, multiplicities, below = [], [], []
+    roots, multiplicities, below, decompositions = [], [], [], []
     pieces = 8
     for _ in range(400):
         wanted = (chi > clo) & (clo < target)
@@ -399,11 +408,12 @@ def _isolated_roots(assembly, count):
             mhi = np.concatenate([mhi[keep], members[:, 1:].ravel()])
             splits = np.concatenate([splits[keep], np.repeat(p_s + 1, pieces)])
             continue
-        root = _newton_roots(assembly, lo, hi)
+        root, last = _newton_roots(assembly, lo, hi)
         single = chi - clo == 1
         roots.append(root[single])
         multiplicities.append(np.ones(np.count_nonzero(single), int))
         below.append(clo[single])
+        decompositions.append({k: v[single] for k, v in last.items()})
         many = ~single
         if not np.any(many):
             break
@@ -418,6 +428,7 @@ def _isolated_roots(assembly, count):
         roots.append(r[found])
         multiplicities.append(jump[found])
         below.append(c_minus[found])
+        decompositions.append({k: v[many][found] for k, v in last.items()})
         # the rest of each cell: above the root (and below it, if round-off left roots there)
         lo, hi = np.concatenate([plus, m_lo]), np.concatenate([m_hi, minus])
         clo, chi = np.concatenate([c_plus, m_clo]), np.concatenate([m_chi, c_minus])
@@ -426,19 +437,9 @@ def _isolated_roots(assembly, count):
     else:
         raise RuntimeError("could not isolate the natural frequencies")
     roots, multiplicities, below = (np.concatenate(v) for v in (roots, multiplicities, below))
+    last = {k: np.concatenate([d[k] for d in decompositions]) for k in decompositions[0]}
     order = np.argsort(below)
-    return roots[order], multiplicities[order]
-
-
-def _null_spaces(assembly, omegas, multiplicities):
-    """Assembled vectors spanning the null space of K at each root, `multiplicity` of them per root."""
-    kd, scale = assembly.equilibrated(omegas)
-    values, vectors = np.linalg.eigh(kd)
-    shapes = []
-    for j, m in enumerate(multiplicities):
-        nearest = np.argsort(np.abs(values[j]))[:m]
-        shapes.append((vectors[j][:, nearest] * scale[j][:, None]).T)
-    return shapes
+    return roots[order], multiplicities[order], {k: v[order] for k, v in last.items()}
 
 
 def _mass_orthonormal(mass, vectors):
@@ -714,12 +715,14 @@ def general_natural_modes(satellite, count):
     """
     count = count_at_least("count", count, 1, "flexible modes", MAX_MODE_SET)
     assembly = _Assembly(satellite)
-    roots, multiplicity = _isolated_roots(assembly, count)
+    roots, multiplicity, last = _isolated_roots(assembly, count)
     _, sign_scale = assembly.equilibrated(_cantilever_frequency_scale(satellite))
     omegas, vectors = [], []
-    masses = assembly.mass_matrix(roots)
-    for omega, mass, shapes in zip(roots, masses, _null_spaces(assembly, roots, multiplicity)):
-        for shape in _mass_orthonormal(mass, shapes):
+    for j, (omega, m) in enumerate(zip(roots, multiplicity)):
+        # the null space: the m eigenvectors of D K D nearest zero at the last Newton step
+        nearest = np.argsort(np.abs(last["values"][j]))[:m]
+        shapes = (last["vectors"][j][:, nearest] * last["scale"][j][:, None]).T
+        for shape in _mass_orthonormal(last["mass"][j], shapes):
             omegas.append(float(omega))
             scaled = shape / sign_scale
             vectors.append(shape if scaled[np.argmax(np.abs(scaled))] >= 0 else -shape)
