@@ -29,7 +29,6 @@ import numpy as np  # noqa: E402
 
 from statespace.general_finite_element import general_finite_element_modes  # noqa: E402
 from statespace.general_modes import count_modes_below, general_natural_modes  # noqa: E402
-from statespace.general_satellite import Boom, GeneralSatellite, RigidBody  # noqa: E402
 
 COUNTS = (20, 50, 100, 200)
 FE_MODES = 20
@@ -41,27 +40,10 @@ TARGETS = dict(t20=0.020, t200=0.5, slope=1.2, ratio=100.0)
 
 
 def satellite():
-    """Four unequal booms, none parallel, roots off the centre line, torsion, full tip inertia tensors."""
-    body = RigidBody(mass=80.0, inertia=[[30.0, 2.0, -1.5], [2.0, 25.0, 1.0], [-1.5, 1.0, 35.0]])
-    booms = [
-        Boom(root=[0.6, 0.1, 0.2], direction=[1.0, 0.3, 0.2], lateral=[0.0, 0.2, 1.0], length=6.0,
-             mass_per_length=0.15, bending_stiffness=[300.0, 180.0], torsional_stiffness=9.0,
-             polar_inertia_per_length=2e-3, tip_mass=0.5,
-             tip_inertia=[[4e-2, 5e-3, -3e-3], [5e-3, 3e-2, 2e-3], [-3e-3, 2e-3, 2.5e-2]], name="a"),
-        Boom(root=[-0.2, 0.7, -0.1], direction=[-0.2, 1.0, 0.4], lateral=[1.0, 0.0, 0.3], length=4.5,
-             mass_per_length=0.2, bending_stiffness=[250.0, 400.0], torsional_stiffness=60.0,
-             polar_inertia_per_length=1.5e-3, tip_mass=0.8,
-             tip_inertia=[[5e-3, -1e-3, 0.0], [-1e-3, 6e-3, 5e-4], [0.0, 5e-4, 4e-3]], name="b"),
-        Boom(root=[-0.5, -0.3, 0.3], direction=[-1.0, -0.4, -0.6], lateral=[0.0, 1.0, -0.5], length=7.5,
-             mass_per_length=0.1, bending_stiffness=[200.0, 150.0], torsional_stiffness=4.0,
-             polar_inertia_per_length=1e-3, tip_mass=0.3,
-             tip_inertia=[[2e-2, 0.0, 3e-3], [0.0, 2.5e-2, 0.0], [3e-3, 0.0, 3e-2]], name="c"),
-        Boom(root=[0.1, -0.6, -0.4], direction=[0.3, -0.5, -1.0], lateral=[1.0, 0.0, 0.2], length=3.0,
-             mass_per_length=0.25, bending_stiffness=[500.0, 350.0], torsional_stiffness=120.0,
-             polar_inertia_per_length=2.5e-3, tip_mass=1.2,
-             tip_inertia=[[8e-3, 1e-3, 1e-3], [1e-3, 7e-3, -5e-4], [1e-3, -5e-4, 9e-3]], name="d"),
-    ]
-    return GeneralSatellite(body=body, booms=booms, units="SI", name="four booms in 3-D")
+    """Four unequal booms in 3-D, torsion, full tip inertia tensors: examples/four_booms_3d.toml."""
+    from pathlib import Path
+    from statespace import Satellite
+    return Satellite.from_toml(Path(__file__).resolve().parents[1] / "examples" / "four_booms_3d.toml")
 
 
 def verdict(passed):

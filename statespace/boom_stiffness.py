@@ -945,40 +945,43 @@ def _scalar_frequency(omega):
     return float(omega)
 
 
-def _nodal(omega, data):
-    """The nodal dynamic stiffness of an assembly at checked omega, shape omega.shape + (size, size)."""
+def _scatter(omega, data, rates):
+    """K (rates False) or -dK/d(omega^2) (rates True) of an assembly at checked omega.
+
+    Shape omega.shape + (size, size): the members' dimensionless entries (or
+    their rates) for all frequencies at once, written at their places with
+    their constants, plus the assembly's constant mass (times -omega^2 in K).
+    """
     tables = data._tables
     omega = np.asarray(omega, float)
     flat = omega.reshape(-1)
     n, size = flat.size, data.size
     # the bending members together: beta = L (sqrt(omega) (rho / EI)^(1/4)), shape (n, nb)
     beta = tables.bending_length * (np.sqrt(flat)[:, None] * tables.bending_scale)
-    entries = _bending_entries(beta).reshape(n, 6 * beta.shape[1])
+    entries = (_bending_rates if rates else _bending_entries)(beta).reshape(n, 6 * beta.shape[1])
     if tables.twist is not None:
         # theta = omega L sqrt(rho_Ip / GJ), in the order of `_torsion_matrix`
         length, rate = tables.twist
-        entries = np.concatenate([entries, _torsion_entries(flat * length * rate)], axis=-1)
+        twist = (_torsion_rates if rates else _torsion_entries)(flat * length * rate)
+        entries = np.concatenate([entries, twist], axis=-1)
+    coefficient = tables.rate_coefficient if rates else tables.coefficient
     k = np.zeros((n, size * size))
-    k[:, tables.positions] = (entries[:, tables.source] * tables.factor) * tables.coefficient
-    k[:, tables.mass_positions] += (-(flat * flat))[:, None] * tables.mass_values
+    k[:, tables.positions] = (entries[:, tables.source] * tables.factor) * coefficient
+    if rates:
+        k[:, tables.mass_positions] += tables.mass_values
+    else:
+        k[:, tables.mass_positions] += (-(flat * flat))[:, None] * tables.mass_values
     return k.reshape(omega.shape + (size, size))
+
+
+def _nodal(omega, data):
+    """The nodal dynamic stiffness of an assembly at checked omega, shape omega.shape + (size, size)."""
+    return _scatter(omega, data, rates=False)
 
 
 def _nodal_mass(omega, data):
     """-dK/d(omega^2) of `_nodal` at checked omega, shape omega.shape + (size, size)."""
-    tables = data._tables
-    omega = np.asarray(omega, float)
-    flat = omega.reshape(-1)
-    n, size = flat.size, data.size
-    beta = tables.bending_length * (np.sqrt(flat)[:, None] * tables.bending_scale)
-    rates = _bending_rates(beta).reshape(n, 6 * beta.shape[1])
-    if tables.twist is not None:
-        length, rate = tables.twist
-        rates = np.concatenate([rates, _torsion_rates(flat * length * rate)], axis=-1)
-    m = np.zeros((n, size * size))
-    m[:, tables.positions] = (rates[:, tables.source] * tables.factor) * tables.rate_coefficient
-    m[:, tables.mass_positions] += tables.mass_values
-    return m.reshape(omega.shape + (size, size))
+    return _scatter(omega, data, rates=True)
 
 
 def nodal_dynamic_stiffness(omega, boom):

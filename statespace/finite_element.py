@@ -99,10 +99,10 @@ _DENSE_LIMIT = 120
 
 
 # -- one element ---------------------------------------------------------------
-def _hermite_shape_functions(xi, length):
-    """Hermite cubics N(xi) and their second z-derivatives, xi = z / length.
+def hermite_shape_functions(xi, length):
+    """Hermite cubics N(xi) on one element and their first and second derivatives in z = xi length.
 
-    Returns two arrays of shape (len(xi), 4) for the element unknowns
+    Returns three arrays of shape (len(xi), 4) for the element unknowns
     (y_a, dy/dz_a, y_b, dy/dz_b) at the element's ends a (xi = 0), b (xi = 1).
     """
     xi = np.asarray(xi, float)
@@ -111,10 +111,20 @@ def _hermite_shape_functions(xi, length):
                   h * (xi - 2 * xi**2 + xi**3),
                   3 * xi**2 - 2 * xi**3,
                   h * (-xi**2 + xi**3)], axis=-1)
+    n_z = np.stack([(-6 * xi + 6 * xi**2) / h,
+                    1 - 4 * xi + 3 * xi**2,
+                    (6 * xi - 6 * xi**2) / h,
+                    -2 * xi + 3 * xi**2], axis=-1)
     n_zz = np.stack([(-6 + 12 * xi) / h**2,
                      (-4 + 6 * xi) / h,
                      (6 - 12 * xi) / h**2,
                      (-2 + 6 * xi) / h], axis=-1)
+    return n, n_z, n_zz
+
+
+def _hermite_shape_functions(xi, length):
+    """N(xi) and its second z-derivative (`hermite_shape_functions` without the first)."""
+    n, _, n_zz = hermite_shape_functions(xi, length)
     return n, n_zz
 
 

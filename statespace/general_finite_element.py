@@ -109,6 +109,7 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
+from .finite_element import hermite_shape_functions
 from .limits import MAX_ELEMENTS_PER_BOOM
 from .validation import count_at_least, positive_number
 
@@ -139,23 +140,10 @@ def _hermite(xi, length):
     """Hermite cubics on one element and their first and second x-derivatives.
 
     Returns three arrays of shape (len(xi), 4) for the element unknowns
-    ``(f_a, f'_a, f_b, f'_b)`` at the ends a (xi = 0) and b (xi = 1).
+    ``(f_a, f'_a, f_b, f'_b)`` at the ends a (xi = 0) and b (xi = 1): the
+    shape functions of the planar model, `finite_element.hermite_shape_functions`.
     """
-    xi = np.asarray(xi, float)
-    h = length
-    n = np.stack([1 - 3 * xi**2 + 2 * xi**3,
-                  h * (xi - 2 * xi**2 + xi**3),
-                  3 * xi**2 - 2 * xi**3,
-                  h * (-xi**2 + xi**3)], axis=-1)
-    n_x = np.stack([(-6 * xi + 6 * xi**2) / h,
-                    1 - 4 * xi + 3 * xi**2,
-                    (6 * xi - 6 * xi**2) / h,
-                    -2 * xi + 3 * xi**2], axis=-1)
-    n_xx = np.stack([(-6 + 12 * xi) / h**2,
-                     (-4 + 6 * xi) / h,
-                     (6 - 12 * xi) / h**2,
-                     (-2 + 6 * xi) / h], axis=-1)
-    return n, n_x, n_xx
+    return hermite_shape_functions(xi, length)
 
 
 def _gauss(points, length):

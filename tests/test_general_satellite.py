@@ -215,6 +215,10 @@ def test_the_example_files_load():
     j = cross.inertia_about_centre_of_mass
     assert j[0, 0] == pytest.approx(j[1, 1], rel=1e-15)                # the cross's 90 degree symmetry
     assert np.all(np.array([b.direction[2] for b in cross.booms]) == 0)
+    four = GeneralSatellite.from_toml(EXAMPLES / "four_booms_3d.toml")
+    assert four.boom_names == ("a", "b", "c", "d") and all(not b.torsionally_rigid for b in four.booms)
+    directions = np.array([b.direction for b in four.booms])
+    assert np.all(np.abs(directions @ directions.T - np.eye(4)) < 0.99)   # no two booms parallel
 
 
 def test_both_schemas_through_satellite_from_toml(tmp_path):
