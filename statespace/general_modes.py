@@ -722,7 +722,11 @@ def general_natural_modes(satellite, count):
         # the null space: the m eigenvectors of D K D nearest zero at the last Newton step
         nearest = np.argsort(np.abs(last["values"][j]))[:m]
         shapes = (last["vectors"][j][:, nearest] * last["scale"][j][:, None]).T
-        for shape in _mass_orthonormal(last["mass"][j], shapes):
+        if m == 1:
+            shapes = shapes / math.sqrt(shapes[0] @ last["mass"][j] @ shapes[0])
+        else:
+            shapes = _mass_orthonormal(last["mass"][j], shapes)
+        for shape in shapes:
             omegas.append(float(omega))
             scaled = shape / sign_scale
             vectors.append(shape if scaled[np.argmax(np.abs(scaled))] >= 0 else -shape)
