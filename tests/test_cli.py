@@ -135,3 +135,38 @@ def test_a_general_file_given_to_a_paper_only_command_is_a_one_line_error():
     assert result.returncode == 2, result.stderr
     assert "Traceback" not in result.stderr
     assert "GeneralSatellite" in result.stderr
+
+
+GOOD_BOOM = ('[[boom]]\nname = "mast"\nroot = [0.5, 0.0, 0.0]\ndirection = [1.0, 0.0, 0.0]\n'
+             'lateral = [0.0, 1.0, 0.0]\nlength = 5.0\nmass_per_length = 0.2\nbending_stiffness = [100.0, 80.0]\n')
+
+
+@pytest.mark.parametrize("text, words", [
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n' + GOOD_BOOM
+     + '[booms]\nlength = 1.0\n', ["boom", "booms"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n' + GOOD_BOOM + 'colour = "red"\n',
+     ["mast", "colour"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n'
+     + GOOD_BOOM.replace("direction = [1.0, 0.0, 0.0]", "direction = [0.0, 0.0, 0.0]"), ["mast", "direction"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n'
+     + GOOD_BOOM.replace("lateral = [0.0, 1.0, 0.0]", "lateral = [2.0, 0.0, 0.0]"), ["mast", "lateral"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n'
+     + GOOD_BOOM, ["body.inertia", "symmetric"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 5.0]\n' + GOOD_BOOM, ["body.inertia", "triangle"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n'
+     + GOOD_BOOM.replace("length = 5.0", "length = nan"), ["mast", "length"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n'
+     + GOOD_BOOM.replace("mass_per_length = 0.2", "mass_per_length = -0.2"), ["mast", "mass_per_length"]),
+    ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n' + GOOD_BOOM + GOOD_BOOM, ["mast", "unique"]),
+], ids=["both schemas", "unknown key", "zero direction", "lateral along the boom", "unsymmetric inertia",
+        "triangle inequality", "NaN length", "negative mass", "duplicate names"])
+def test_a_bad_general_file_is_one_line_naming_the_boom_and_key(tmp_path, text, words):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    result = run("modes", "--satellite", str(path), "--count", "2")
+    assert result.returncode == 2, result.stdout
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
