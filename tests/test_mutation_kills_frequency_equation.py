@@ -126,3 +126,24 @@ def test_a_cell_of_exactly_two_roots_is_split():
     lo, hi, below = _isolate(boundary, lower, upper, roots_below(lower, boundary), roots_below(upper, boundary))
     assert list(below) == [0, 1]
     assert np.all((lo < CLAMPED_FREE[:2]) & (CLAMPED_FREE[:2] < hi))
+
+
+@pytest.mark.parametrize("arguments", [{}, {"count": 3, "upper": 10.0}])
+def test_family_roots_wants_exactly_one_of_count_and_upper(arguments):
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    with pytest.raises(ValueError, match="^give exactly one of count or upper$"):
+        family_roots(boundary, **arguments)
+
+
+@pytest.mark.parametrize("count", [0, -2, 1.5, True])
+def test_family_roots_names_a_bad_count(count):
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    with pytest.raises(ValueError, match="^count must be an integer >= 1"):
+        family_roots(boundary, count=count)
+
+
+@pytest.mark.parametrize("upper", [0.0, -1.0, math.nan])
+def test_family_roots_names_a_bad_upper(upper):
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    with pytest.raises(ValueError, match="^upper must be > 0"):
+        family_roots(boundary, upper=upper)
