@@ -1,4 +1,4 @@
-"""The ATS-D closed loops of the controllers issue run as three FMUs, compared with the project's runs.
+"""The ATS-D closed loops (attitude hold and slew) run as three FMUs, compared with the project's own runs.
 
     python scenarios/closed_loop_fmu.py [--out DIR] [--fmu-dir DIR] [--hours H] [--modes N]
         [--bandwidth W] [--no-ssp]

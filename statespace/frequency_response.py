@@ -188,7 +188,7 @@ def frequency_response(system, omega=None, band=None, points=1000):
     >>> from statespace import Satellite, plant, frequency_response
     >>> g = plant(Satellite.ats_d(), modes=4)
     >>> response = frequency_response(g)
-    >>> response.fresp.shape[:2]
+    >>> response.frdata.shape[:2]
     (7, 3)
     """
     check_modal_plant(system)
