@@ -14,9 +14,9 @@ def plot_bode(systems, output, input, path=None, omega=None, band=None, rigid_in
 
     Parameters
     ----------
-    systems : dict of str -> control.StateSpace
-        Label -> plant (e.g. {"2 modes": g2, "20 modes": g20}); each is
-        evaluated exactly on its own modal grid (or on `omega`).
+    systems : control.StateSpace or dict of str -> control.StateSpace
+        One plant, or label -> plant (e.g. {"2 modes": g2, "20 modes": g20});
+        each is evaluated exactly on its own modal grid (or on `omega`).
     output, input : str
     path : str or Path, optional
         Save the figure there.
@@ -31,6 +31,12 @@ def plot_bode(systems, output, input, path=None, omega=None, band=None, rigid_in
     -------
     matplotlib.figure.Figure
     """
+    import control
+    if isinstance(systems, control.StateSpace):
+        systems = {systems.name or "plant": systems}
+    if not isinstance(systems, dict) or not systems:
+        raise ValueError(f"systems must be a control.StateSpace or a non-empty dict of label -> "
+                         f"control.StateSpace, got {type(systems).__name__}")
     import matplotlib
     if path is not None:
         matplotlib.use("Agg", force=False)

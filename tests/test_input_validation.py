@@ -273,3 +273,13 @@ def test_the_zoh_series_keeps_full_precision_below_its_switch():
     with mpmath.workdps(40):
         exact = np.array([float(1 - mpmath.exp(-mpmath.mpf(x)) * (1 + mpmath.mpf(x))) for x in a])
     np.testing.assert_allclose(_one_minus_exp_times_one_plus(a), exact, rtol=2e-15)
+
+
+def test_plot_bode_takes_one_plant_or_a_dict_and_names_anything_else(tmp_path):
+    from statespace import plant, plot_bode
+    g = plant(Satellite.ats_d(), modes=2)
+    figure = plot_bode(g, "attitude", "torque", path=tmp_path / "bode.png")
+    assert (tmp_path / "bode.png").stat().st_size > 0 and figure is not None
+    for bad in ([g], {}, "plant"):
+        with pytest.raises(ValueError, match="systems must be a control.StateSpace or a non-empty dict"):
+            plot_bode(bad, "attitude", "torque")
