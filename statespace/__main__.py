@@ -120,16 +120,19 @@ def modes_table(satellite, modes):
         f"{satellite.total_inertia:.6g} {u.inertia}",
         f"  WT/WB = {r.tip_to_boom_mass:.6g}  Ws/WB = {r.body_to_boom_mass:.6g}  "
         f"Is/IB = {r.body_to_boom_pair_inertia:.6g}  R* = {r.radius_ratio:.6g}",
-        "  shapes normalized to generalized mass 1 over the whole system",
+        "  shapes normalized to generalized mass 1 over the whole system; effective mass and inertia:",
+        "  the booms' share of each mode's participation (docs/model.md)",
         "",
         f"{'n':>4} {'family':<14} {'lambda*L0':>12} {'omega rad/s':>13} {'freq. Hz':>12} {'period s':>12} "
-        f"{'hub transl.':>12} {'hub rot.':>12} {'tip defl.':>12} {'root moment':>12}",
+        f"{'hub transl.':>12} {'hub rot.':>12} {'tip defl.':>12} {'root moment':>12} "
+        f"{'eff. mass':>11} {'eff. inertia':>12}",
     ]
     for m in modes:
         lines.append(
             f"{m.n:>4} {m.family:<14} {m.lambda_L0:>12.7f} {m.omega_rad_s:>13.6g} {m.frequency_hz:>12.6g} "
             f"{m.period_s:>12.6g} {m.hub_translation:>12.4e} {m.hub_rotation:>12.4e} "
-            f"{m.tip_deflection:>12.4e} {m.root_bending_moment:>12.4e}")
+            f"{m.tip_deflection:>12.4e} {m.root_bending_moment:>12.4e} {m.effective_mass:>11.4e} "
+            f"{m.effective_inertia:>12.4e}")
     return "\n".join(lines)
 
 
@@ -195,7 +198,8 @@ def modes_json(satellite, modes):
              "omega_rad_s": m.omega_rad_s, "frequency_hz": m.frequency_hz, "period_s": m.period_s,
              "hub_translation": m.hub_translation, "hub_rotation": m.hub_rotation,
              "tip_deflection": m.tip_deflection,
-             "root_bending_moment": m.root_bending_moment}
+             "root_bending_moment": m.root_bending_moment,
+             "effective_mass": m.effective_mass, "effective_inertia": m.effective_inertia}
             for m in modes
         ],
     }

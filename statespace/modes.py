@@ -226,6 +226,30 @@ class NaturalModes:
         return np.where(rotating, self._boom_derivative([0.0], 1)[:, 0], 0.0)
 
     @property
+    def effective_mass(self):
+        """The booms' and tips' share of each flexible mode's participation in translation, squared.
+
+        (m_body * hub translation)^2, shape (N,) (mass unit): a free
+        satellite's flexible mode carries no net momentum, so the booms'
+        share is minus the body's; for a heavy body it tends to the
+        cantilever modal effective mass (`docs/model.md`).  0 for
+        antisymmetric modes; the total mass for the translation mode.
+        """
+        rigid = self.family == TRANSLATION
+        share = self.satellite.body_mass * self.hub_translation
+        return np.where(rigid, self.satellite.total_mass, share**2)
+
+    @property
+    def effective_inertia(self):
+        """The same for rotation about the centre of mass: (I_body * hub rotation)^2, shape (N,).
+
+        mass * length^2; 0 for symmetric modes; the total inertia for the rotation mode.
+        """
+        rigid = self.family == ROTATION
+        share = self.satellite.body_inertia * self.hub_rotation
+        return np.where(rigid, self.satellite.total_inertia, share**2)
+
+    @property
     def tip_deflection(self):
         """Displacement of the tip of boom 1, shape (N,)."""
         return self._boom_derivative([self.satellite.boom_length], 0)[:, 0]
@@ -280,6 +304,9 @@ class Mode:
     hub_translation = property(lambda self: float(self._modes.hub_translation[0]))
     hub_rotation = property(lambda self: float(self._modes.hub_rotation[0]))
     tip_deflection = property(lambda self: float(self._modes.tip_deflection[0]))
+    effective_mass = property(lambda self: float(self._modes.effective_mass[0]), doc="mass unit.")
+    effective_inertia = property(lambda self: float(self._modes.effective_inertia[0]),
+                                 doc="mass * length^2.")
     root_bending_moment = property(lambda self: float(self._modes.root_bending_moment[0]))
 
     def displacement(self, u):

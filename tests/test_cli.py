@@ -93,6 +93,7 @@ def test_paper_json_and_table_carry_the_frequency_in_hz():
     doc = json.loads(run("modes", "--preset", "ats-d", "--count", "2", "--json").stdout)
     for m in doc["modes"]:
         assert m["frequency_hz"] == pytest.approx(m["omega_rad_s"] / (2 * 3.141592653589793), rel=1e-15)
+        assert m["effective_mass"] >= 0 and m["effective_inertia"] >= 0
     table = run("modes", "--preset", "ats-d", "--count", "2").stdout
     assert "freq. Hz" in table
 

@@ -207,3 +207,21 @@ def test_no_root_missed_or_doubled_up_to_100_modes():
     np.testing.assert_array_equal(below, 6 + first)
     np.testing.assert_array_equal(above - below, multiplicity)
     assert multiplicity.max() == 2 and (multiplicity == 2).sum() >= 10
+
+
+def test_paper_effective_masses_equal_the_general_solver_s_over_each_pair():
+    """The family solver's effective mass and inertia (body mass or inertia times the hub motion, squared)
+    against the general solver's on the same satellite, summed over each in-plane/out-of-plane pair
+    (the pair's basis is arbitrary, its total in each direction is not: the in-plane copy carries
+    the paper's value along y and about z, the out-of-plane copy along z and about y)."""
+    sat = moderate_paper_satellite()
+    paper = natural_modes(sat, 6)
+    general = general_natural_modes(GeneralSatellite.from_satellite(sat), 12)
+    mass = general.effective_mass.reshape(6, 2, 3).sum(axis=1)
+    inertia = general.effective_inertia.reshape(6, 2, 3).sum(axis=1)
+    for axis in (1, 2):
+        np.testing.assert_allclose(mass[:, axis], paper.effective_mass, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(inertia[:, axis], paper.effective_inertia, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(mass[:, 0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(inertia[:, 0], 0.0, atol=1e-12)
+    assert np.all(paper.effective_mass[1::2] == 0) and np.all(paper.effective_inertia[0::2] == 0)
