@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import boom_stiffness as bs
-from .limits import MAX_MODE_SET
+from .limits import MAX_GENERAL_MODE_WORK, MAX_MODE_SET
 from .validation import count_at_least
 
 #: Relative width below which a bracket still holding m > 1 roots is an m-fold frequency.
@@ -715,6 +715,12 @@ def general_natural_modes(satellite, count):
     """
     count = count_at_least("count", count, 1, "flexible modes", MAX_MODE_SET)
     assembly = _Assembly(satellite)
+    most = MAX_GENERAL_MODE_WORK // assembly.size**2
+    if count > most:
+        raise ValueError(f"count must be an integer in [1, {most}] for {satellite.name!r}: its {len(assembly.booms)} "
+                         f"booms make an assembled matrix of order {assembly.size}, and count x order^2 is "
+                         f"bounded by {MAX_GENERAL_MODE_WORK:.3g} (statespace.limits.MAX_GENERAL_MODE_WORK, "
+                         f"about 1 GB of memory); got {count}")
     roots, multiplicity, last = _isolated_roots(assembly, count)
     _, sign_scale = assembly.equilibrated(_cantilever_frequency_scale(satellite))
     omegas, vectors = [], []

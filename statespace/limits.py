@@ -30,8 +30,15 @@ MAX_HARMONICS : int
     Fourier harmonics of one periodic forcing (1e5: the response over a
     period then costs modes x harmonics x samples operations).
 MAX_BOOMS : int
-    Booms of one satellite of the general schema (100: the exact solver's
-    cost and the assembled matrices grow with the boom count).
+    Booms of one satellite of the general schema (20: the exact solver
+    holds every member's entry map over the assembled matrix, which grows
+    as the cube of the boom count: 25 MB at 20 booms with torsion).
+MAX_GENERAL_MODE_WORK : int
+    Flexible modes times the square of the assembled matrix order
+    (6 + the booms' tip DOFs) in one call of the general exact solver,
+    1.6e7: it holds about 64 bytes per mode and matrix entry at once, so at
+    most about 1 GB.  Four booms with torsion (order 26) reach the 10,000 of
+    `MAX_MODE_SET`; 20 such booms (order 106) allow 1423 modes.
 MAX_ELEMENTS_PER_BOOM : int
     Beam elements per boom of the finite-element model (2000 take 1-2 s;
     at 10,000 its stiffness matrix is too ill conditioned to resolve the
@@ -39,7 +46,7 @@ MAX_ELEMENTS_PER_BOOM : int
 """
 
 __all__ = ["MAX_MODES", "MAX_MODE_SET", "MAX_FREQUENCY_POINTS", "MAX_RESPONSE_VALUES", "MAX_SIMULATION_STEPS",
-           "MAX_STATIONS", "MAX_ELEMENTS_PER_BOOM", "MAX_BOOMS",
+           "MAX_STATIONS", "MAX_ELEMENTS_PER_BOOM", "MAX_BOOMS", "MAX_GENERAL_MODE_WORK",
            "MAX_HARMONICS", "MAX_SATELLITE_FILE_BYTES"]
 
 MAX_MODES = 2000
@@ -49,7 +56,8 @@ MAX_RESPONSE_VALUES = 20_000_000
 MAX_SIMULATION_STEPS = 10_000_000
 MAX_STATIONS = 100
 MAX_ELEMENTS_PER_BOOM = 2000
-MAX_BOOMS = 100
+MAX_BOOMS = 20
+MAX_GENERAL_MODE_WORK = 16_000_000
 MAX_HARMONICS = 100_000
 MAX_SATELLITE_FILE_BYTES = 1 << 20
 

@@ -225,3 +225,20 @@ def test_paper_effective_masses_equal_the_general_solver_s_over_each_pair():
     np.testing.assert_allclose(mass[:, 0], 0.0, atol=1e-12)
     np.testing.assert_allclose(inertia[:, 0], 0.0, atol=1e-12)
     assert np.all(paper.effective_mass[1::2] == 0) and np.all(paper.effective_inertia[0::2] == 0)
+
+
+def test_a_mode_count_beyond_the_memory_bound_is_refused_before_any_work():
+    """20 torsion booms (MAX_BOOMS): an assembled order of 106, so at most 16e6 / 106^2 = 1423 modes."""
+    import time
+    from statespace.limits import MAX_GENERAL_MODE_WORK
+    boom = cross().booms[0]
+    booms = [Boom(root=boom.root, direction=boom.axes[0], lateral=boom.axes[1], length=boom.length,
+                  mass_per_length=boom.mass_per_length, bending_stiffness=list(boom.bending_stiffness),
+                  torsional_stiffness=boom.torsional_stiffness, polar_inertia_per_length=1e-3,
+                  tip_mass=0.3, tip_inertia=[2e-3, 1e-3, 1e-3], name=f"b{k}") for k in range(20)]
+    sat = GeneralSatellite(body=RigidBody(mass=40.0, inertia=[12.0, 12.0, 20.0]), booms=booms, units="SI")
+    assert MAX_GENERAL_MODE_WORK // 106**2 == 1423
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"count must be an integer in \[1, 1423\] .* order 106"):
+        general_natural_modes(sat, 1424)
+    assert time.perf_counter() - start < 5.0
