@@ -147,3 +147,10 @@ def test_family_roots_names_a_bad_upper(upper):
     boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
     with pytest.raises(ValueError, match="^upper must be > 0"):
         family_roots(boundary, upper=upper)
+
+
+def test_family_roots_below_a_small_upper_is_empty_or_the_lowest():
+    """upper = 0.5 and 2.0 on the clamped-free beam: no root, then the first (1.8751)."""
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    assert family_roots(boundary, upper=0.5).size == 0
+    np.testing.assert_allclose(family_roots(boundary, upper=2.0), CLAMPED_FREE[:1], rtol=1e-13)
