@@ -39,9 +39,17 @@ from . import boom_stiffness as bs
 from .limits import MAX_GENERAL_MODE_WORK, MAX_MODE_SET
 from .validation import count_at_least
 
-#: Relative width below which a bracket still holding m > 1 roots is an m-fold frequency.
-REPEATED_ROOT_WIDTH = 1e-12
+#: Relative width of the window around a root within which m roots are one m-fold frequency: a
+#: symmetric pair is split by round-off by up to about 1e-11 (a root 100 lengths off the centre
+#: of mass), so two distinct roots closer than this are reported as one repeated frequency.
+REPEATED_ROOT_WIDTH = 1e-9
 RIGID_BODY_MODE_COUNT = 6
+#: A cell narrower than this (relative) still holding a member's pole: the root sits on the pole.
+POLE_WIDTH = 1e-13
+#: A boom (with its tip) lighter than this fraction of the satellite: the body's terms swamp the
+#: boom's in floating point (at 1e-16 the roots came out wrong); its modes are then those of a
+#: boom clamped to an immovable body.
+LIGHTEST_BOOM_FRACTION = 1e-10
 
 
 def _skew(vector):
@@ -272,19 +280,30 @@ def _initial_cells(assembly, count):
     low = 1e-3 * _cantilever_frequency_scale(sat)
     high = max(_upper_estimate(sat, target), 4 * low)
     points = 2 * count + 16
-    for _ in range(40):
+    raised = False
+    for _ in range(60):
         grid = np.linspace(math.sqrt(low), math.sqrt(high), points + 1)**2
         grid[0], grid[-1] = low, high
         counts, members = assembly.count(grid), assembly.member_count(grid)
         if counts[0] > RIGID_BODY_MODE_COUNT:
+            if raised:
+                raise ValueError(f"the rigid-body modes of {sat.name!r} are not resolved below {low / 4:.3g} "
+                                 f"rad/s, and a flexible mode lies below {low:.3g} rad/s: its booms' "
+                                 f"stiffnesses and lengths are too far apart for the exact solver")
             low /= 8.0                        # a flexible root below the start: start lower
             if low < 1e-36 * _cantilever_frequency_scale(sat):
                 raise ValueError("a flexible mode below 1e-36 times the lowest cantilever frequency: "
                                  "this satellite's parameters are beyond what the exact solver resolves")
             continue
         if counts[0] < RIGID_BODY_MODE_COUNT:
-            raise ValueError(f"fewer than 6 rigid-body modes found below {low:.3g} rad/s: the exact "
-                             f"solver cannot resolve this satellite")
+            # at so low a frequency -omega^2 M of the rigid motions drowns in the round-off of a much
+            # stiffer boom's static stiffness: start higher
+            raised = True
+            low *= 4.0
+            if low >= grid[1]:
+                raise ValueError(f"fewer than 6 rigid-body modes resolved below {low:.3g} rad/s for "
+                                 f"{sat.name!r}: the exact solver cannot resolve this satellite")
+            continue
         if counts[-1] < target:
             high *= 2.0
             continue
@@ -391,7 +410,7 @@ def _isolated_roots(assembly, count):
         split = poles | ((chi - clo > 1) & (splits < 2))
         if np.any(split):
             p_lo, p_hi, p_clo, p_chi, p_mlo, p_mhi, p_s = (c[split] for c in (lo, hi, clo, chi, mlo, mhi, splits))
-            if np.any(p_hi - p_lo <= REPEATED_ROOT_WIDTH * p_hi):
+            if np.any(p_hi - p_lo <= POLE_WIDTH * p_hi):
                 raise RuntimeError("a natural frequency coincides with a member's clamped-clamped frequency")
             edges = p_lo[:, None] + (p_hi - p_lo)[:, None] * np.linspace(0.0, 1.0, pieces + 1)
             inner = edges[:, 1:-1].ravel()
@@ -423,17 +442,22 @@ def _isolated_roots(assembly, count):
         around = assembly.count(np.concatenate([minus, plus]))
         c_minus, c_plus = around[:r.size], around[r.size:]
         jump = c_plus - c_minus
-        # the root at r holds `jump` roots (an m-fold frequency when jump > 1)
+        # the window around r holds `jump` roots (an m-fold frequency when jump > 1), all of them if
+        # none lies below it in the cell: r is the lowest root
         found = (jump >= 1) & (c_minus == m_clo)
         roots.append(r[found])
         multiplicities.append(jump[found])
         below.append(c_minus[found])
         decompositions.append({k: v[many][found] for k, v in last.items()})
-        # the rest of each cell: above the root (and below it, if round-off left roots there)
-        lo, hi = np.concatenate([plus, m_lo]), np.concatenate([m_hi, minus])
-        clo, chi = np.concatenate([c_plus, m_clo]), np.concatenate([m_chi, c_minus])
-        mlo = mhi = np.concatenate([m_m, m_m])
-        splits = np.zeros(lo.size, int)
+        # the rest of each cell: below the window (round-off may leave roots there), the window
+        # itself unless its roots were taken, and above it
+        window = ~found
+        lo = np.concatenate([m_lo, minus[window], plus])
+        hi = np.concatenate([minus, plus[window], m_hi])
+        clo = np.concatenate([m_clo, c_minus[window], c_plus])
+        chi = np.concatenate([c_minus, c_plus[window], m_chi])
+        mlo = mhi = np.concatenate([m_m, m_m[window], m_m])
+        splits = np.full(lo.size, 2)          # found roots are isolated; no more splitting on the count
     else:
         raise RuntimeError("could not isolate the natural frequencies")
     roots, multiplicities, below = (np.concatenate(v) for v in (roots, multiplicities, below))
@@ -714,6 +738,12 @@ def general_natural_modes(satellite, count):
         eigenspace.  `.rigid_body_modes` holds the six rigid-body modes.
     """
     count = count_at_least("count", count, 1, "flexible modes", MAX_MODE_SET)
+    for boom in satellite.booms:
+        fraction = (boom.mass_per_length * boom.length + boom.tip_mass) / satellite.total_mass
+        if fraction < LIGHTEST_BOOM_FRACTION:
+            raise ValueError(f"boom {boom.name!r} with its tip is {fraction:.3g} of the satellite's mass, below "
+                             f"{LIGHTEST_BOOM_FRACTION:g}: beyond what the exact solver resolves (the body's terms "
+                             f"swamp the boom's); model it as a cantilever on a fixed base instead")
     assembly = _Assembly(satellite)
     most = MAX_GENERAL_MODE_WORK // assembly.size**2
     if count > most:
@@ -721,7 +751,19 @@ def general_natural_modes(satellite, count):
                          f"booms make an assembled matrix of order {assembly.size}, and count x order^2 is "
                          f"bounded by {MAX_GENERAL_MODE_WORK:.3g} (statespace.limits.MAX_GENERAL_MODE_WORK, "
                          f"about 1 GB of memory); got {count}")
-    roots, multiplicity, last = _isolated_roots(assembly, count)
+    try:
+        roots, multiplicity, last = _isolated_roots(assembly, count)
+    except RuntimeError as error:
+        raise ValueError(f"the exact solver broke down for {satellite.name!r} ({error}): its parameters are "
+                         f"beyond what it resolves") from None
+    if np.any(np.diff(roots) < 0):
+        # the count flickered near a root: round-off, as when one boom is far stiffer than another
+        raise ValueError(f"the Wittrick-Williams count of {satellite.name!r} is not monotone near "
+                         f"{roots[np.flatnonzero(np.diff(roots) < 0)[0]]:.6g} rad/s (round-off: its booms' "
+                         f"stiffnesses or lengths are too far apart): beyond what the exact solver resolves")
+    if multiplicity.sum() < count:
+        raise ValueError(f"the exact solver found {multiplicity.sum()} of the {count} modes of "
+                         f"{satellite.name!r}: its parameters are beyond what it resolves")
     _, sign_scale = assembly.equilibrated(_cantilever_frequency_scale(satellite))
     omegas, vectors = [], []
     for j, (omega, m) in enumerate(zip(roots, multiplicity)):

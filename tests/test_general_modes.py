@@ -242,3 +242,42 @@ def test_a_mode_count_beyond_the_memory_bound_is_refused_before_any_work():
     with pytest.raises(ValueError, match=r"count must be an integer in \[1, 1423\] .* order 106"):
         general_natural_modes(sat, 1424)
     assert time.perf_counter() - start < 5.0
+
+
+@pytest.mark.parametrize("offset", [0.0, 100.0, 1e3, 1e6])
+def test_pairs_of_a_boom_far_off_the_centre_of_mass_all_come_out(offset):
+    """One boom at (offset, 0, 0): every bending frequency is a pair (in and out of plane), split by
+    round-off by up to ~1e-11 far off the centre of mass; each must come out twice, none lost
+    (a 1e-12 window once lost one of the 124 rad/s pair).  Against the finite-element model."""
+    from statespace.general_finite_element import general_finite_element_modes
+    sat = GeneralSatellite(RigidBody(mass=50.0, inertia=[10.0, 10.0, 10.0]),
+                           [Boom(root=[offset, 0, 0], direction=[1, 0, 0], length=5.0, mass_per_length=0.2,
+                                 bending_stiffness=100.0)])
+    modes = general_natural_modes(sat, 17)
+    assert len(modes) == 17
+    omega = modes.omega_rad_s
+    np.testing.assert_allclose(omega[0:16:2], omega[1:16:2], rtol=1e-9)
+    fe = general_finite_element_modes(sat, 16, elements_per_boom=200).omega_rad_s
+    np.testing.assert_allclose(omega[:16], fe, rtol=1e-6)
+
+
+@pytest.mark.parametrize("boom, match", [
+    (dict(mass_per_length=1e-15, bending_stiffness=1e-13), "below 1e-10: beyond what the exact solver"),
+    (dict(mass_per_length=1e-300, bending_stiffness=1e-300), "below 1e-10: beyond what the exact solver"),
+])
+def test_a_boom_too_light_for_the_solver_is_refused_by_name(boom, match):
+    """A boom of 1e-16 of the satellite's mass came out with frequencies wrong by factors of 3 to 6."""
+    sat = GeneralSatellite(RigidBody(mass=50.0, inertia=[10.0, 10.0, 10.0]),
+                           [Boom(root=[0.5, 0, 0], direction=[1, 0, 0], length=5.0, name="whisker", **boom)])
+    with pytest.raises(ValueError, match=f"boom 'whisker' .*{match}"):
+        general_natural_modes(sat, 6)
+
+
+def test_booms_too_far_apart_in_stiffness_are_refused_not_answered_wrongly():
+    """A 1 mm stub (EI / L^3 = 1e11) beside a 10 m boom: the count flickers by round-off near each
+    root; a named error, not a list of spurious roots."""
+    sat = GeneralSatellite(RigidBody(mass=50.0, inertia=[10.0, 10.0, 10.0]), [
+        Boom(root=[0.5, 0, 0], direction=[1, 0, 0], length=1e-3, mass_per_length=0.2, bending_stiffness=100.0),
+        Boom(root=[-0.5, 0, 0], direction=[-1, 0, 0], length=10.0, mass_per_length=0.2, bending_stiffness=100.0)])
+    with pytest.raises(ValueError, match="beyond what the exact solver resolves"):
+        general_natural_modes(sat, 8)
