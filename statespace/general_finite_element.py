@@ -758,8 +758,10 @@ def solve_general_modes(system, count):
     outside = _remove_rigid(system, rigid, lowest)
     error = np.sqrt(np.einsum("ik,ik->k", outside, system.mass @ outside)).max()
     if error > 1e-6:
-        raise RuntimeError("the six lowest finite-element modes are not the rigid-body modes "
-                           f"(flexible part {error:.2g}): a flexible frequency too close to zero")
+        raise ValueError("the six lowest finite-element modes are not the rigid-body modes "
+                         f"(flexible part {error:.2g}): a flexible frequency too close to zero for "
+                         f"the finite-element model of this satellite (its dimensions span too many "
+                         f"decades for the mesh in double precision)")
 
     # Rayleigh-Ritz in the computed flexible subspace: cancellation-free
     # strain energy; keeps repeated frequencies with their multiplicity

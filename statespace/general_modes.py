@@ -702,7 +702,11 @@ class GeneralModes:
         """
         k = self.boom_index(boom)
         b = self._assembly.booms[k]
-        x = np.atleast_1d(np.asarray(x, float))
+        try:
+            x = np.atleast_1d(np.asarray(x, float))
+        except (TypeError, ValueError):
+            raise ValueError(f"stations x must be real numbers on boom {b.name!r}: in [0, {b.length!r}], "
+                             f"got {x!r}"[:300]) from None
         slack = 1e-12 * b.length
         if not np.all(np.isfinite(x)) or np.any(x < -slack) or np.any(x > b.length + slack):
             raise ValueError(f"stations x must lie on boom {b.name!r}: in [0, {b.length!r}]")

@@ -281,3 +281,10 @@ def test_booms_too_far_apart_in_stiffness_are_refused_not_answered_wrongly():
         Boom(root=[-0.5, 0, 0], direction=[-1, 0, 0], length=10.0, mass_per_length=0.2, bending_stiffness=100.0)])
     with pytest.raises(ValueError, match="beyond what the exact solver resolves"):
         general_natural_modes(sat, 8)
+
+
+@pytest.mark.parametrize("x", ["a", [1j], [[1.0, "b"]]])
+def test_stations_that_are_not_numbers_are_refused_by_name(x):
+    modes = general_natural_modes(cross(), 1)
+    with pytest.raises(ValueError, match="stations x must be real numbers on boom 'sail_1'"):
+        modes[0].fields("sail_1", x)
