@@ -22,11 +22,18 @@ from .discretization import discretize
 from .frequency_response import frequency_response, frequency_grid
 
 __all__ += ["plant", "Station", "discretize", "frequency_response", "frequency_grid"]
-from .bode import plot_bode
-from .loop_analysis import analyze_loop
-from .convergence import modes_needed
-from .forced_response import periodic_response
-from .resonance import resonance_survey, critical_damping_ratio
+# The analysis helpers load on first use (PEP 562): they pull in scipy.optimize, which would add
+# about 0.7 s to every `import statespace` (every command line and FMU start).
+_LAZY = {"plot_bode": ".bode", "analyze_loop": ".loop_analysis", "modes_needed": ".convergence",
+         "periodic_response": ".forced_response", "resonance_survey": ".resonance",
+         "critical_damping_ratio": ".resonance"}
+__all__ += list(_LAZY)
 
-__all__ += ["plot_bode", "analyze_loop", "modes_needed", "periodic_response", "resonance_survey",
-            "critical_damping_ratio"]
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -161,13 +161,17 @@ GOOD_BOOM = ('[[boom]]\nname = "mast"\nroot = [0.5, 0.0, 0.0]\ndirection = [1.0,
     ('units = "SI"\n[body]\nmass = 10.0\ninertia = [1.0, 1.0, 1.0]\n' + GOOD_BOOM + GOOD_BOOM, ["mast", "unique"]),
 ], ids=["both schemas", "unknown key", "zero direction", "lateral along the boom", "unsymmetric inertia",
         "triangle inequality", "NaN length", "negative mass", "duplicate names"])
-def test_a_bad_general_file_is_one_line_naming_the_boom_and_key(tmp_path, text, words):
+def test_a_bad_general_file_is_one_line_naming_the_boom_and_key(tmp_path, capsys, text, words):
+    """In process (the same `main` the command runs; its subprocess path is covered above)."""
+    from statespace.__main__ import main
     path = tmp_path / "bad.toml"
     path.write_text(text)
-    result = run("modes", "--satellite", str(path), "--count", "2")
-    assert result.returncode == 2, result.stdout
-    assert "Traceback" not in result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
+    with pytest.raises(SystemExit) as exit_status:
+        main(["modes", "--satellite", str(path), "--count", "2"])
+    assert exit_status.value.code == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "Traceback" not in captured.err
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
     for word in words:
         assert word in lines[0], lines[0]
