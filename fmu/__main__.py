@@ -1,19 +1,28 @@
-"""Command line: ``python -m fmu build --out DIR [--native ...]``.
+"""Command line: ``python -m fmu build --out DIR [--native] [--satellite F.toml] [--modes N] [--zeta Z] ...``.
 
 Without ``--native``: writes flexsat_plant.fmu, flexsat_controller.fmu and
 flexsat_thruster.fmu into DIR (pythonfmu, FMI 2.0 co-simulation; see
 `fmu.build`).  With ``--native``: writes the Python-free plant FMU
 flexsat_native_plant.fmu (compiled C, Model Exchange and Co-Simulation; see
-`fmu.native`), with ``--satellite``, ``--modes``, ``--zeta`` and
-``--station`` options (refused without ``--native``).
+`fmu.native`).
 
-Every input is checked before any work.  Errors are reported in one line
-naming the option, with a non-zero exit status (2: the command line does not
-parse, 1: a value or a build step failed) and no traceback.  A failed build
-leaves no output folder it created and no partial FMU: the FMUs are built in
-a folder of the run's own inside DIR (a unique temporary name, so that
-concurrent builds into one DIR do not collide) and renamed into place when
-complete.
+Both plant FMUs are built for ``--satellite`` (a TOML file of either
+schema; default ATS-D), with ``--modes`` and ``--zeta`` as the start values
+of their ``n_modes`` and ``zeta`` parameters (default 10 and 1e-3).  A
+general satellite (``[[boom]]`` tables) gives its three-axis plant, whose
+signals are scalar FMI variables of the plant's names (``torque_x``,
+``attitude_x``, ``<boom>_tip_deflection_1``, ...); the paper's schema also
+gives its quantities as FMI parameters (`fmu.build`).  ``--station``,
+``--nominal-input`` and ``--name`` apply only with ``--native``.
+
+Every input is checked before any work: a ``--satellite`` file that does
+not exist or is not a valid satellite description is an error.  Errors are
+reported in one line naming the option, with a non-zero exit status (2: the
+command line does not parse, 1: a value or a build step failed) and no
+traceback.  A failed build leaves no output folder it created and no
+partial FMU: the FMUs are built in a folder of the run's own inside DIR (a
+unique temporary name, so that concurrent builds into one DIR do not
+collide) and renamed into place when complete.
 """
 
 import argparse
@@ -31,14 +40,21 @@ class _OneLineParser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+#: the options of both plant FMUs (dest): the other options `fmu.native.add_arguments` adds are native-only
+PLANT_OPTIONS = ("satellite", "modes", "zeta")
+#: how the errors of `fmu.build.configure_plant` name its arguments here
+PLANT_LABELS = {"satellite": "--satellite", "modes": "--modes", "zeta": "--zeta"}
+
+
 def _build_pythonfmu(args, native):
     """The three pythonfmu FMUs into ``args.out``; returns their paths."""
-    from .build import build_fmus
+    from .build import build_fmus, configure_plant
+    plant = configure_plant(args.satellite, args.modes, args.zeta, labels=PLANT_LABELS)
     compiler = native.find_compiler(args.cc, "--cc")
     with native.output_folder(args.out, "--out") as out:
         staging = Path(tempfile.mkdtemp(dir=out, prefix=".flexsat_fmus.", suffix=".partial"))
         try:
-            written = build_fmus(staging, compiler=compiler)
+            written = build_fmus(staging, compiler=compiler, satellite=plant)
             paths = []
             for path in written.values():
                 target = out / Path(path).name
@@ -55,19 +71,24 @@ def main(argv=None):
     build = commands.add_parser("build", help="build the plant, controller and thruster FMUs",
                                 description="Build flexsat_plant.fmu, flexsat_controller.fmu and "
                                             "flexsat_thruster.fmu (FMI 2.0 co-simulation), or with "
-                                            "--native the compiled, Python-free plant FMU.")
+                                            "--native the compiled, Python-free plant FMU.  The plant FMU "
+                                            "is built for --satellite (either schema; a general satellite "
+                                            "gives its three-axis plant), --modes and --zeta set the start "
+                                            "values of its n_modes and zeta parameters.")
     build.add_argument("--out", required=True, metavar="DIR",
                        help="output folder (created; removed again if the build fails)")
     build.add_argument("--cc", metavar="COMPILER", help="C compiler (default: $CC or cc)")
     build.add_argument("--native", action="store_true",
                        help="build the Python-free plant FMU (Model Exchange and Co-Simulation in C)")
     from . import native
-    native_options = build.add_argument_group("with --native")
+    native_options = build.add_argument_group("the plant FMU (--station, --nominal-input and --name: only "
+                                              "with --native)")
     native.add_arguments(native_options, out=False)
     args = parser.parse_args(argv)
     if args.native:
         return native.run(args)
-    given = [option for dest, option in native.NATIVE_OPTIONS if getattr(args, dest) not in (None, [])]
+    given = [option for dest, option in native.NATIVE_OPTIONS
+             if dest not in PLANT_OPTIONS and getattr(args, dest) not in (None, [])]
     if given:
         parser.error(f"{given[0]} applies only with --native (it sets up the native plant FMU)")
     from .build import BuildError

@@ -1,4 +1,23 @@
-"""Build the three flexsat FMUs: ``python -m fmu build --out DIR``.
+"""Build the three flexsat FMUs: ``python -m fmu build --out DIR [--satellite F.toml] [--modes N] [--zeta Z]``.
+
+The plant FMU is built for one satellite (`configure_plant`; default ATS-D):
+
+- the paper's schema (a `statespace.Satellite`): the satellite's seven
+  quantities are FMI parameters (SI), whose start values are the file's;
+  inputs ``torque``, ``force``, ``thruster``, outputs ``attitude`` ...
+  ``root_moment_2`` (`statespace.signals`);
+- the general schema (a `statespace.GeneralSatellite`): the FMU carries the
+  satellite's SI description in ``resources/flexsat_plant_satellite.json``
+  (``GeneralSatellite.as_dict``) and builds its three-axis plant
+  (`statespace.general_plant`) at initialization; its inputs and outputs
+  are the plant's signals, one scalar variable each, with SI units
+  (`statespace.general_plant.general_signals`); no satellite quantity is
+  a parameter.
+
+In both, ``n_modes`` and ``zeta`` are parameters, whose start values are
+``--modes`` and ``--zeta`` (default 10 and 1e-3).  A plant FMU built for a
+file, or with other start values, carries the configuration file in its
+resources and a tag of its own (below).
 
 Each FMU is built with pythonfmu's `FmuBuilder.build_FMU` from a staged copy
 of its slave script and carries everything it needs to run, in
@@ -16,7 +35,9 @@ of its slave script and carries everything it needs to run, in
   have them; ``pythonfmu deploy`` installs them).
 
 ``<tag>`` is the FMU's short name and a hash of all the source code the
-FMUs carry (``plant_1a2b3c4d5e``).  pythonfmu imports FMU code by module
+FMUs carry (``plant_1a2b3c4d5e``), and for a configured plant FMU also a
+hash of its configuration file (``plant_1a2b3c4d5e_0f1e2d3c``): two plant
+FMUs of different satellites never share a module.  pythonfmu imports FMU code by module
 name through ``sys.modules``, so in one process two FMUs whose modules share
 a name run the first one's code.  With the tag, each FMU runs its own copy
 of the project code; instances of one FMU share modules that are identical
@@ -49,16 +70,22 @@ complete, and two builds into the same folder at once do not collide
 (each file is the complete result of one of them).
 """
 
-__all__ = ["build_fmus", "FMUS", "source_tag", "SUPPORTED_PYTHONFMU"]
+__all__ = ["build_fmus", "FMUS", "source_tag", "SUPPORTED_PYTHONFMU", "configure_plant", "PlantConfiguration",
+           "read_satellite", "PLANT_RESOURCE", "BuildError"]
 
 import ast
 import hashlib
+import json
+import math
+import numbers
 import os
 import shutil
+import stat
 import subprocess
 import sys
 import tempfile
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -82,8 +109,215 @@ REQUIREMENTS = "numpy>=1.26\nscipy>=1.11\ncontrol>=0.10.1\n"
 SUPPORTED_PYTHONFMU = "0.7.0"
 
 
+#: the plant FMU's configuration file in its resources (read by fmu/slaves/flexsat_plant_model.py)
+PLANT_RESOURCE = "flexsat_plant_satellite.json"
+PLANT_RESOURCE_FORMAT = "flexsat-plant-satellite"
+PLANT_RESOURCE_VERSION = 1
+DEFAULT_MODES = 10
+DEFAULT_ZETA = 1e-3
+#: the plant FMU's parameters beside the satellite's: no signal of a general satellite may take these names
+PLANT_PARAMETERS = ("n_modes", "zeta")
+#: how the errors of `configure_plant` name its arguments (the command line passes its options)
+API_LABELS = {"satellite": "satellite", "modes": "modes", "zeta": "zeta"}
+
+
 class BuildError(RuntimeError):
     """A build step failed (message fit for one line)."""
+
+
+def _one_line(error):
+    text = str(error).strip() or type(error).__name__
+    return " | ".join(line.strip() for line in text.splitlines() if line.strip())
+
+
+# -- the plant FMU's satellite ------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class PlantConfiguration:
+    """What a plant FMU is built for (from `configure_plant`: checked).
+
+    Attributes
+    ----------
+    satellite : Satellite or GeneralSatellite
+        In SI.
+    n_modes : int
+        Start value of the FMU's ``n_modes``.
+    zeta : float
+        Start value of its ``zeta``.
+    source : str or None
+        The satellite file's name, for the FMU's description.
+    """
+
+    satellite: object
+    n_modes: int
+    zeta: float
+    source: str = None
+
+    @property
+    def schema(self):
+        """``"general"`` (a GeneralSatellite) or ``"paper"`` (a Satellite)."""
+        from statespace import GeneralSatellite
+        return "general" if isinstance(self.satellite, GeneralSatellite) else "paper"
+
+    def resource(self):
+        """The configuration file's text (JSON; floats written to round trip exactly)."""
+        document = {"format": PLANT_RESOURCE_FORMAT, "version": PLANT_RESOURCE_VERSION, "schema": self.schema,
+                    "source": self.source, "n_modes": self.n_modes, "zeta": self.zeta,
+                    "satellite": self.satellite.as_dict()}
+        return json.dumps(document, indent=1, allow_nan=False) + "\n"
+
+    @classmethod
+    def from_resource(cls, text):
+        """The configuration of a configuration file's `text` (what `resource` wrote)."""
+        from statespace import GeneralSatellite, Satellite
+        document = json.loads(text)
+        if document.get("format") != PLANT_RESOURCE_FORMAT or document.get("version") != PLANT_RESOURCE_VERSION:
+            raise ValueError(f"not a {PLANT_RESOURCE_FORMAT} file of version {PLANT_RESOURCE_VERSION}")
+        if document["schema"] == "general":
+            satellite = GeneralSatellite.from_mapping(document["satellite"], source=PLANT_RESOURCE)
+        else:
+            satellite = Satellite(**document["satellite"])
+        return cls(satellite, document["n_modes"], document["zeta"], document["source"])
+
+
+def read_satellite(path, label="satellite"):
+    """The satellite of the TOML file `path`, of either schema (`Satellite.from_toml`), in its own units.
+
+    Every failure is a one-line `ValueError` naming `label` and the file:
+    no such file, a folder, not a regular file, unreadable, not UTF-8, not
+    TOML, a bad key or value (the satellite's own message).
+    """
+    from statespace import Satellite
+    if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+        raise ValueError(f"{label}: the satellite file must be a non-empty path, got {path!r}")
+    file = Path(path)
+    where = f"{label} {str(path)!r}"
+    try:
+        info = file.stat()
+    except FileNotFoundError:
+        raise ValueError(f"{where}: no such file (a TOML satellite description is expected)") from None
+    except OSError as error:
+        raise ValueError(f"{where}: {error.strerror or error}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ValueError(f"{where}: is a folder, not a TOML satellite description")
+    if not stat.S_ISREG(info.st_mode):          # a FIFO would block, a device never end
+        raise ValueError(f"{where}: not a regular file (a TOML satellite description is expected)")
+    try:
+        return Satellite.from_toml(file)
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{where}: not UTF-8 text (byte {error.object[error.start]:#04x} at offset "
+                         f"{error.start}): a TOML file is UTF-8") from None
+    except OSError as error:
+        raise ValueError(f"{where}: cannot be read ({error.strerror or error})") from None
+    except (ValueError, TypeError, ArithmeticError, RecursionError) as error:
+        message = _one_line(error)
+        for prefix in (f"{file}: ", f"{path}: "):
+            if message.startswith(prefix):
+                message = message[len(prefix):]
+                break
+        raise ValueError(f"{where}: {message}") from None
+
+
+def _most_general_modes(satellite):
+    """The most flexible modes the plant of the general `satellite` may keep (the exact solver's bound too).
+
+    The solver's bound is `statespace.general_plant`'s private helper; without it, MAX_MODES (the
+    plant itself then refuses a count past the solver's bound).
+    """
+    from statespace import general_plant
+    from statespace.limits import MAX_MODES
+    most = getattr(general_plant, "_most_modes", None)
+    return MAX_MODES if most is None else min(MAX_MODES, most(satellite))
+
+
+def configure_plant(satellite=None, modes=None, zeta=None, labels=None):
+    """Check what the plant FMU is built for; None if nothing is given (the default ATS-D plant FMU).
+
+    Parameters
+    ----------
+    satellite : str, Path, Satellite or GeneralSatellite, optional
+        A satellite file of either schema (`read_satellite`) or a satellite;
+        default ATS-D (`Satellite.ats_d`).
+    modes : int, optional
+        Start value of ``n_modes``, 1 .. `statespace.limits.MAX_MODES` (a
+        general satellite: also within the exact solver's bound); default 10.
+    zeta : float, optional
+        Start value of ``zeta``, [0, 1); default 1e-3.
+    labels : dict, optional
+        How errors name ``satellite``, ``modes`` and ``zeta`` (the command
+        line: ``--satellite`` ...).
+
+    Returns
+    -------
+    PlantConfiguration or None
+
+    Raises
+    ------
+    ValueError
+        One line naming the argument.  The plant is built once here with
+        these values (`statespace.plant`), so an FMU whose start values
+        cannot be initialized is never written.
+    """
+    from statespace import GeneralSatellite, Satellite, plant
+    from statespace.limits import MAX_MODES
+    from statespace.modes import check_satellite
+    from statespace.validation import count_at_least
+    labels = {**API_LABELS, **(labels or {})}
+    if satellite is None and modes is None and zeta is None:
+        return None
+    source = None
+    if satellite is None:
+        satellite = Satellite.ats_d()
+        where = "ATS-D"
+    elif isinstance(satellite, (str, os.PathLike)):
+        source = Path(satellite).name
+        where = f"{labels['satellite']} {str(satellite)!r}"
+        satellite = read_satellite(satellite, labels["satellite"])
+    elif isinstance(satellite, (Satellite, GeneralSatellite)):
+        where = f"{labels['satellite']} {satellite.name!r}"
+    else:
+        raise ValueError(f"{labels['satellite']} must be a satellite file, a Satellite or a GeneralSatellite, "
+                         f"got {type(satellite).__name__}")
+    general = isinstance(satellite, GeneralSatellite)
+    if not general:
+        try:
+            check_satellite(satellite)
+        except ValueError as error:
+            raise ValueError(f"{where}: {_one_line(error)}") from None
+    else:
+        inputs, outputs = _general_signal_names(satellite)
+        for name in PLANT_PARAMETERS:
+            if name in inputs or name in outputs:
+                raise ValueError(f"{where}: signal {name!r} clashes with the plant FMU's parameter {name!r}: "
+                                 f"rename that thruster or boom")
+    most = _most_general_modes(satellite) if general else MAX_MODES
+    n_modes = count_at_least(labels["modes"], DEFAULT_MODES if modes is None else modes, 1,
+                             "flexible modes kept" + (f", at most {most} for this satellite" if most < MAX_MODES
+                                                      else ""), maximum=most)
+    zeta = DEFAULT_ZETA if zeta is None else zeta
+    if isinstance(zeta, bool) or not isinstance(zeta, numbers.Real):
+        raise ValueError(f"{labels['zeta']} must be a number in [0, 1) (the damping ratio of every flexible "
+                         f"mode), got {zeta!r}")
+    try:
+        zeta = float(zeta)
+    except OverflowError:
+        zeta = math.inf
+    if not (math.isfinite(zeta) and 0 <= zeta < 1):
+        raise ValueError(f"{labels['zeta']} = {zeta!r} out of range [0, 1) (the damping ratio of every flexible "
+                         f"mode)")
+    si = satellite.to_si()
+    try:
+        plant(si, modes=n_modes, zeta=zeta)
+    except (ValueError, ArithmeticError) as error:
+        raise ValueError(f"{where}: its plant with {labels['modes']} {n_modes} cannot be built: "
+                         f"{_one_line(error)}") from None
+    return PlantConfiguration(si, n_modes, zeta, source)
+
+
+def _general_signal_names(satellite):
+    from statespace.general_plant import general_signals
+    inputs, outputs = general_signals(satellite)
+    return set(inputs), set(outputs)
 
 
 def _package_files(package):
@@ -170,8 +404,11 @@ def _copy_package(package, target, packages, tag):
                                encoding="utf-8")
 
 
-def _stage(staging, stem, tag):
-    """Copy the entry, the model, the helper and the packages into `staging` under tagged names."""
+def _stage(staging, stem, tag, resources=None):
+    """Copy the entry, the model, the helper and the packages into `staging` under tagged names.
+
+    `resources`: more files for ``resources/``, name -> text.
+    """
     script, _, packages, _ = FMUS[stem]
     folder = staging / stem
     folder.mkdir()
@@ -187,6 +424,10 @@ def _stage(staging, stem, tag):
     requirements = folder / "requirements.txt"
     requirements.write_text(REQUIREMENTS)
     files.append(requirements)
+    for name, text in (resources or {}).items():
+        path = folder / name
+        path.write_text(text, encoding="utf-8")
+        files.append(path)
     return slave, files
 
 
@@ -237,18 +478,37 @@ def _pythonfmu_usable():
     return (Path(pythonfmu.__file__).parent / "resources" / "binaries").is_dir()
 
 
-def _build_in_subprocess(out, compiler):
-    command = [sys.executable, "-m", "fmu", "build", "--out", str(out)]
-    if compiler:
-        command += ["--cc", compiler]
-    result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
+#: `build_fmus` in a fresh process (argv: out, compiler or "", configuration file or "")
+_SUBPROCESS_BUILD = """
+import sys
+from pathlib import Path
+from fmu.build import BuildError, PlantConfiguration, build_fmus
+out, compiler, configuration = sys.argv[1:4]
+try:
+    plant = PlantConfiguration.from_resource(Path(configuration).read_text(encoding="utf-8")) if configuration else None
+    written = build_fmus(out, compiler or None, satellite=plant)
+except (BuildError, OSError, ValueError, ArithmeticError) as error:
+    print(str(error).replace(chr(10), " | "), file=sys.stderr)
+    sys.exit(1)
+print(chr(10).join(str(path) for path in written.values()))
+"""
+
+
+def _build_in_subprocess(out, compiler, plant):
+    with tempfile.TemporaryDirectory(prefix="flexsat_fmu_configuration_") as tmp:
+        configuration = ""
+        if plant is not None:
+            configuration = str(Path(tmp) / PLANT_RESOURCE)
+            Path(configuration).write_text(plant.resource(), encoding="utf-8")
+        command = [sys.executable, "-c", _SUBPROCESS_BUILD, str(out), compiler or "", configuration]
+        result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
     if result.returncode != 0:
         raise BuildError(result.stderr.strip().splitlines()[-1] if result.stderr.strip() else
-                         f"python -m fmu build failed with status {result.returncode}")
+                         f"the FMU build failed with status {result.returncode}")
     return {Path(line).stem: Path(line) for line in result.stdout.split()}
 
 
-def build_fmus(out, compiler=None):
+def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
     """Build flexsat_plant.fmu, flexsat_controller.fmu and flexsat_thruster.fmu into `out`.
 
     Parameters
@@ -257,20 +517,38 @@ def build_fmus(out, compiler=None):
         Output folder (created).
     compiler : str, optional
         C compiler for the status shim (default ``$CC``, else ``cc``).
+    satellite : str, Path, Satellite, GeneralSatellite or PlantConfiguration, optional
+        The plant FMU's satellite (a file of either schema, or a satellite;
+        default ATS-D), see `configure_plant`; or a configuration it
+        returned (then without `modes` and `zeta`).
+    modes, zeta : optional
+        Start values of the plant FMU's ``n_modes`` and ``zeta`` (default 10, 1e-3).
 
     Returns
     -------
     dict
         FMU stem -> path of the written ``.fmu``.
 
+    Raises
+    ------
+    ValueError
+        A bad satellite, `modes` or `zeta` (before anything is written).
+    BuildError
+        A build step failed.
+
     Notes
     -----
     In a process where ``pythonfmu`` was imported from an FMU's resources
-    (see `_pythonfmu_usable`) the build runs in a fresh ``python -m fmu
-    build`` process.
+    (see `_pythonfmu_usable`) the build runs in a fresh process.
     """
+    if isinstance(satellite, PlantConfiguration):
+        if modes is not None or zeta is not None:
+            raise ValueError("modes and zeta are part of a PlantConfiguration: give them to configure_plant")
+        plant = satellite
+    else:
+        plant = configure_plant(satellite, modes, zeta)
     if not _pythonfmu_usable():
-        return _build_in_subprocess(out, compiler)
+        return _build_in_subprocess(out, compiler, plant)
     import pythonfmu
     if pythonfmu.__version__ != SUPPORTED_PYTHONFMU:
         raise BuildError(f"pythonfmu {pythonfmu.__version__} is installed; the FMUs are written for pythonfmu "
@@ -290,7 +568,12 @@ def build_fmus(out, compiler=None):
             shim = compile_shim(staging / "status_shim.so", compiler)
             for stem, (_, model_identifier, _, variable_step) in FMUS.items():
                 tag = f"{stem.partition('_')[2]}_{digest}"
-                slave, files = _stage(staging, stem, tag)
+                resources = {}
+                if stem == "flexsat_plant" and plant is not None:
+                    text = plant.resource()
+                    tag += "_" + hashlib.sha256(text.encode()).hexdigest()[:8]
+                    resources[PLANT_RESOURCE] = text
+                slave, files = _stage(staging, stem, tag, resources)
                 built = FmuBuilder.build_FMU(
                     slave, dest=staging / f"{stem}.fmu", project_files=files,
                     canGetAndSetFMUstate=True, canSerializeFMUstate=True,

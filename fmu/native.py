@@ -5,8 +5,13 @@
 writes ``DIR/flexsat_native_plant.fmu`` (the name always contains ``native``)
 and prints its path; `build_native_fmu` does the same from Python.  Errors
 are one line on stderr naming the option, exit status 1 (2 when the command
-line does not parse), no traceback.
+line does not parse, or a ``--station`` is written in the other satellite
+schema's syntax), no traceback.
 
+The satellite file may be of either schema: the paper's two-boom satellite
+(`statespace.Satellite`) or a general satellite (``[[boom]]`` tables,
+`statespace.GeneralSatellite`: a rigid body with any number of booms in
+3-D), whose FMU is its three-axis plant (`statespace.general_plant`).
 The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
 (every FMU variable is SI):
 
@@ -14,7 +19,8 @@ The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
   modal block, the input gains ``b_j`` (the velocity rows of B), the output
   gains on the positions and velocities (C), the default zeta, the value
   references and variable names, the GUID, and a comment naming the
-  satellite, its quantities and a hash of the modal data.
+  satellite, its quantities (a general satellite: its booms, its number of
+  thrusters and a sha256 of its SI description) and a hash of the modal data.
 - ``sources/flexsat_native_plant.c`` (fixed, from ``fmu/native/``): every
   FMI 2.0 function; Model Exchange gives the modal first-order ODE,
   Co-Simulation steps each mode exactly with the input held over the step
@@ -35,10 +41,29 @@ pythonfmu plant FMU (`fmu/slaves/flexsat_plant_model.py`); the satellite
 quantities and ``n_modes`` are ``local`` ``constant`` variables (they are
 compiled into the code and cannot be changed without rebuilding); the
 continuous states use the plant's state names (``q_rotation``,
-``dq_rotation``, ``q_1``, ...) with derivatives ``der(q_1)``, ...; their
-``nominal`` values (and fmi2GetNominalsOfContinuousStates) are each mode's
-response to a ``nominal_input`` (default 1e-3 N or N m) on its strongest
-input, so that a Model Exchange importer's absolute tolerances
+``dq_rotation``, ``q_1``, ...) with derivatives ``der(q_1)``, ...
+
+A general satellite's FMU: ``zeta`` (parameter, tunable) and ``n_modes``
+(``local`` ``constant``) as above, no satellite constants (the model
+description's description names the satellite and its number of booms and
+thrusters); the signals of `statespace.general_plant.general_signals` as
+scalar variables of the same names, SI units and descriptions: the inputs
+``torque_x/_y/_z`` [N.m], ``force_x/_y/_z`` [N] and one per thruster of the
+file, named by it [N]; the outputs ``attitude_x/_y/_z`` [rad],
+``rate_x/_y/_z`` [rad/s], ``translation_x/_y/_z`` [m], per boom
+``<boom>_tip_deflection_1/_2`` [m], ``<boom>_root_moment_1/_2`` [N.m] and,
+where it twists, ``<boom>_root_torque`` [N.m], then the stations'; the six
+rigid-body states ``q_translation_x/_y/_z``, ``q_rotation_1/_2/_3`` (about
+principal axis k of the satellite's inertia) and their ``dq_`` twins come
+first, then ``q_1``, ``dq_1``, ...  Its stations are
+``--station NAME:QUANTITY:DISTANCE:BOOM`` (`BoomStation`): QUANTITY
+deflection or bending_moment (outputs NAME_1, NAME_2, along the boom's a1
+and a2), twist [rad] or torsional_moment (output NAME), DISTANCE in m from
+the root of the boom named BOOM.
+
+The states' ``nominal`` values (and fmi2GetNominalsOfContinuousStates) are
+each mode's response to a ``nominal_input`` (default 1e-3 N or N m) on its
+strongest input, so that a Model Exchange importer's absolute tolerances
 (tolerance x nominal) fit the modal coordinates, which span many decades.
 
 A zeta out of [0, 1), a non-finite input or state, a non-positive or
@@ -57,17 +82,21 @@ parameter (the command-line option) and the accepted range: ``modes`` in
 [0, 1), a finite nominal input > 0; station names unique, made of letters,
 digits and ``_`` (not starting with a digit) and different from every other
 variable of the FMU (inputs, outputs, zeta, the satellite's constants,
-n_modes, the states ``q_*``, ``dq_*``); station positions finite and on the
-satellite (displacement: u in [-(R + L0), R + L0], bending moment: z in
-[0, L0], in m); the output folder not an existing file and writable; the C
-compiler an existing program.  A failed build leaves no folder it created
-and no partial file; the FMU is written under a unique temporary name in the
-output folder and renamed into place, so concurrent builds into one folder
-do not collide.
+n_modes, the states ``q_*``, ``dq_*``; a general satellite: every output a
+station gives); station positions finite and on the satellite
+(displacement: u in [-(R + L0), R + L0], bending moment: z in [0, L0], in
+m; a general satellite: a boom of the satellite, the distance in [0, its
+length]); a station of the other schema (a `Station` for a general
+satellite, a `BoomStation` for the paper's) refused; the output folder not
+an existing file and writable; the C compiler an existing program.  A
+failed build leaves no folder it created and no partial file; the FMU is
+written under a unique temporary name in the output folder and renamed into
+place, so concurrent builds into one folder do not collide.
 """
 
 __all__ = ["build_native_fmu", "NativeBuildError", "main", "add_arguments", "run", "MODEL_IDENTIFIER",
-           "TEMPLATE", "output_folder", "find_compiler", "one_line", "one_line_warnings"]
+           "TEMPLATE", "output_folder", "find_compiler", "one_line", "one_line_warnings", "station_options",
+           "StationSyntaxError"]
 
 import argparse
 import contextlib
@@ -139,6 +168,13 @@ MAX_NAME_LENGTH = 200
 STATION_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 STATE_NAME = re.compile(r"d?q_(translation|rotation|[0-9]+)\Z")
 QUANTITIES = ("displacement", "bending_moment")
+#: a general satellite's states: q_translation_x/_y/_z, q_rotation_1/_2/_3 (about principal axis k), q_1, ...
+GENERAL_STATE_NAME = re.compile(r"d?q_(translation_[xyz]|rotation_[123]|[0-9]+)\Z")
+#: a general satellite's station quantities -> the suffixes of their outputs (statespace.general_plant.BoomStation)
+GENERAL_QUANTITIES = {"deflection": ("_1", "_2"), "bending_moment": ("_1", "_2"), "twist": ("",),
+                      "torsional_moment": ("",)}
+#: the rigid-body blocks of the plant: the paper's satellite (translation, rotation), a general one (six)
+RIGID_BLOCKS = {False: 2, True: 6}
 
 
 def _check_modes(modes, label):
@@ -198,20 +234,49 @@ def _reserved(name):
     return None
 
 
-def _check_stations(stations, satellite, label):
-    """`stations` (items with name, quantity, position, boom) checked against the SI `satellite`.
+def _is_general(satellite):
+    from statespace.general_satellite import GeneralSatellite
+    return isinstance(satellite, GeneralSatellite)
 
-    Items of the command line also carry their ``text``, which the errors quote.
+
+def _general_reserved(satellite):
+    """name -> what it already is in the native FMU of the general `satellite` (without stations)."""
+    from statespace.general_plant import general_signals
+    inputs, outputs = general_signals(satellite)
+    reserved = {name: "standard output" for name in outputs}
+    reserved.update({name: "input" for name in inputs})
+    reserved.update(zeta="parameter", n_modes="constant")
+    return reserved
+
+
+def _station_where(station, k, label):
+    text = getattr(station, "text", None)
+    return f"{label} {text!r}" if text is not None else f"{label}[{k}]"
+
+
+def _check_stations(stations, satellite, label):
+    """`stations` checked against the SI `satellite`.
+
+    The paper's satellite: items with name, quantity, position, boom (`statespace.Station`); a general
+    satellite: `_check_general_stations`.  Items of the command line also carry their ``text``, which the
+    errors quote.
     """
+    if _is_general(satellite):
+        return _check_general_stations(stations, satellite, label)
+    from statespace.general_plant import BoomStation
     stations = tuple(stations)
+    for k, station in enumerate(stations):
+        if isinstance(station, BoomStation):
+            raise ValueError(f"{_station_where(station, k, label)}: a BoomStation is a station of a general "
+                             f"satellite; the paper's two-boom satellite takes statespace.Station(name, quantity, "
+                             f"position, boom) with quantity 'displacement' or 'bending_moment'")
     if len(stations) > MAX_STATIONS:
         raise ValueError(f"{label}: {len(stations)} stations, at most {MAX_STATIONS} are accepted "
                          f"(statespace.limits.MAX_STATIONS)")
     half = satellite.body_radius + satellite.boom_length
     seen = {}
     for k, station in enumerate(stations):
-        text = getattr(station, "text", None)
-        where = f"{label} {text!r}" if text is not None else f"{label}[{k}]"
+        where = _station_where(station, k, label)
         name, quantity = getattr(station, "name", None), getattr(station, "quantity", None)
         position, boom = getattr(station, "position", None), getattr(station, "boom", None)
         if not (isinstance(name, str) and STATION_NAME.match(name)):
@@ -242,6 +307,66 @@ def _check_stations(stations, satellite, label):
             raise ValueError(f"{where}: position {position!r} is {problem}: accepted range is "
                              f"[{low:.12g}, {high:.12g}] m ({what}, in m)")
     return stations
+
+
+def _check_general_stations(stations, satellite, label):
+    """`stations` of the general SI `satellite` (items with name, quantity, boom and distance -- or, from the
+    command line, position) checked; returns them as `statespace.general_plant.BoomStation` objects.
+
+    Names: variable names; the outputs they give (``<name>_1``, ``<name>_2`` for deflection and
+    bending_moment, ``<name>`` for twist and torsional_moment) unique and different from every other
+    variable of the FMU; booms: the satellite's booms' names; distances in [0, length of that boom] (m).
+    """
+    from statespace import Station
+    from statespace.general_plant import BoomStation
+    stations = tuple(stations)
+    if len(stations) > MAX_STATIONS:
+        raise ValueError(f"{label}: {len(stations)} stations, at most {MAX_STATIONS} are accepted "
+                         f"(statespace.limits.MAX_STATIONS)")
+    reserved = _general_reserved(satellite)
+    booms = {boom.name: boom for boom in satellite.booms}
+    names, outputs, checked = {}, {}, []
+    for k, station in enumerate(stations):
+        where = _station_where(station, k, label)
+        if isinstance(station, Station):
+            raise ValueError(f"{where}: a statespace.Station is a station of the paper's two-boom satellite; "
+                             f"{satellite.name!r} is a general satellite, which takes "
+                             f"statespace.general_plant.BoomStation(name, boom, distance, quantity)")
+        name, quantity = getattr(station, "name", None), getattr(station, "quantity", None)
+        boom = getattr(station, "boom", None)
+        distance = getattr(station, "distance", getattr(station, "position", None))
+        if not (isinstance(name, str) and STATION_NAME.match(name)):
+            raise ValueError(f"{where}: name {name!r} is not a valid variable name for this FMU (ASCII letters, "
+                             f"digits and '_', not starting with a digit)")
+        if not isinstance(quantity, str) or quantity not in GENERAL_QUANTITIES:
+            raise ValueError(f"{where}: quantity {quantity!r} must be one of "
+                             f"{', '.join(repr(q) for q in GENERAL_QUANTITIES)} (a general satellite)")
+        if name in names:
+            raise ValueError(f"{where}: name {name!r} is already used by {names[name]} "
+                             f"(station names must be unique)")
+        names[name] = where
+        for output in (name + suffix for suffix in GENERAL_QUANTITIES[quantity]):
+            kind = reserved.get(output) or ("state (q_translation_x, ..., q_rotation_1, ..., q_1, ... and "
+                                            "dq_*)" if GENERAL_STATE_NAME.match(output) else None)
+            if kind:
+                raise ValueError(f"{where}: output {output!r} clashes with the FMU's {kind} of that name "
+                                 f"(station outputs must differ from every other variable)")
+            if output in outputs:
+                raise ValueError(f"{where}: output {output!r} is already an output of {outputs[output]} "
+                                 f"(station outputs must be unique)")
+            outputs[output] = where
+        if not isinstance(boom, str) or boom not in booms:
+            raise ValueError(f"{where}: boom {boom!r} must be the name of one of the satellite's booms "
+                             f"({', '.join(repr(b) for b in booms)})")
+        length = booms[boom].length
+        value = _real(distance)
+        slack = 1e-12 * length
+        if value is None or not (math.isfinite(value) and -slack <= value <= length + slack):
+            problem = "off the boom" if value is not None and math.isfinite(value) else "not a finite number"
+            raise ValueError(f"{where}: distance {distance!r} is {problem}: accepted range is "
+                             f"[0, {length:.12g}] m (from the root of boom {boom!r}, in m)")
+        checked.append(BoomStation(name, boom, min(max(value, 0.0), length), quantity))
+    return tuple(checked)
 
 
 def find_compiler(compiler=None, label="compiler"):
@@ -339,11 +464,15 @@ def _fill_nominals(nominal, omega, b, scale):
 
 
 def _modal_data(satellite, modes, zeta, stations, nominal_input):
-    """Everything the generated code needs, from `statespace.plant` of the SI satellite."""
+    """Everything the generated code needs, from `statespace.plant` of the SI satellite.
+
+    The paper's satellite: the signals of `statespace.signals`, its quantities as constants; a general
+    satellite (`GeneralSatellite`): the signals of `statespace.general_plant.general_signals`, no constants.
+    """
     import statespace
     from statespace.plant import modal_parameters
-    from statespace.signals import INPUTS, OUTPUTS, signal_description
 
+    general = _is_general(satellite)
     sat = satellite.to_si()      # modes, zeta, stations, nominal_input: checked by _build
     system = statespace.plant(sat, modes=int(modes), zeta=float(zeta), stations=tuple(stations))
     omega, _ = modal_parameters(system)
@@ -357,8 +486,30 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
         raise NativeBuildError("the plant has a feed-through D: not supported by the native FMU (D = 0)")
     blocks = omega.size
     rigid = int(np.count_nonzero(omega == 0))
-    if rigid != 2 or np.any(omega[:2] != 0):
-        raise NativeBuildError("expected the two rigid-body blocks (w = 0) first")
+    expected = RIGID_BLOCKS[general]
+    if rigid != expected or np.any(omega[:expected] != 0):
+        raise NativeBuildError(f"expected the {'six' if general else 'two'} rigid-body blocks (w = 0) first")
+    inputs, outputs = (_general_signals if general else _paper_signals)(sat, stations)
+    if [n for n, _, _ in inputs] != list(system.input_labels) \
+            or [n for n, _, _ in outputs] != list(system.output_labels):
+        raise NativeBuildError("the plant's inputs or outputs are not the signals the native FMU names")
+    states = list(system.state_labels)
+    constants = () if general else SATELLITE_QUANTITIES
+    return {
+        "satellite": sat, "general": general, "system": system, "modes": int(modes), "zeta": float(zeta),
+        "omega": omega, "omega_sq": -a[1::2, 0::2].diagonal().copy(),
+        "b": b[1::2].copy(), "c_position": c[:, 0::2].copy(), "c_velocity": c[:, 1::2].copy(),
+        "nominal": _nominals(omega, b[1::2], nominal_input),
+        "blocks": blocks, "rigid": rigid, "inputs": inputs, "outputs": outputs, "states": states,
+        "constants": constants, "constant_values": [float(getattr(sat, n)) for n, _, _ in constants],
+        "satellite_hash": _satellite_hash(sat) if general else None,
+    }
+
+
+def _paper_signals(sat, stations):
+    """(inputs, outputs) of the paper's satellite: lists of (name, FMI unit, description)."""
+    from statespace.signals import INPUTS, OUTPUTS, signal_description
+
     station_names = [s.name for s in stations]
     if len(set(station_names)) != len(station_names) or set(station_names) & set(OUTPUTS):
         raise NativeBuildError("station names must be unique and differ from the standard outputs")
@@ -380,14 +531,27 @@ def _modal_data(satellite, modes, zeta, stations, nominal_input):
         outputs.append((name, unit, description))
     inputs = [(name, fmi_unit(name), signal_description(name) + " (held over each step)")
               for name in INPUTS]
-    states = list(system.state_labels)
-    return {
-        "satellite": sat, "system": system, "modes": int(modes), "zeta": float(zeta),
-        "omega": omega, "omega_sq": -a[1::2, 0::2].diagonal().copy(),
-        "b": b[1::2].copy(), "c_position": c[:, 0::2].copy(), "c_velocity": c[:, 1::2].copy(),
-        "nominal": _nominals(omega, b[1::2], nominal_input),
-        "blocks": blocks, "rigid": rigid, "inputs": inputs, "outputs": outputs, "states": states,
-    }
+    return inputs, outputs
+
+
+def _general_signals(sat, stations):
+    """(inputs, outputs) of a general satellite (`general_signals`): lists of (name, FMI unit, description)."""
+    from statespace.general_plant import general_signals
+    from statespace.signals import unit_of_kind
+
+    def unit(kind):
+        return unit_of_kind(kind, "SI").replace(" ", ".")
+
+    inputs, outputs = general_signals(sat, stations)
+    return ([(name, unit(kind), description + " (held over each step)") for name, (kind, description)
+             in inputs.items()],
+            [(name, unit(kind), description) for name, (kind, description) in outputs.items()])
+
+
+def _satellite_hash(sat):
+    """sha256 of a general satellite's description (`GeneralSatellite.as_dict`, JSON with sorted keys)."""
+    import json
+    return hashlib.sha256(json.dumps(sat.as_dict(), sort_keys=True).encode()).hexdigest()
 
 
 def _layout(data):
@@ -395,7 +559,7 @@ def _layout(data):
     n_in, n_out, n_x = len(data["inputs"]), len(data["outputs"]), 2 * data["blocks"]
     vr = {"zeta": 0, "input0": 1, "output0": 1 + n_in}
     vr["constant0"] = vr["output0"] + n_out
-    vr["n_modes"] = vr["constant0"] + len(SATELLITE_QUANTITIES)
+    vr["n_modes"] = vr["constant0"] + len(data["constants"])
     vr["state0"] = vr["n_modes"] + 1
     vr["derivative0"] = vr["state0"] + n_x
     return vr
@@ -404,8 +568,14 @@ def _layout(data):
 def _state_description(label, omega):
     kind, _, mode = label.partition("_")
     what = "rate of " if kind == "dq" else ""
+    rigid, _, axis = mode.partition("_")
     if mode in ("translation", "rotation"):
         body = f"the rigid-body {mode} mode (mass-normalized mode shape)"
+    elif rigid == "translation":
+        body = f"the rigid-body translation mode along {axis} (mass-normalized mode shape)"
+    elif rigid == "rotation":
+        body = (f"the rigid-body rotation mode about principal axis {axis} of the satellite's inertia "
+                f"(mass-normalized mode shape)")
     else:
         body = f"flexible mode {mode} (w = {omega:.6g} rad/s, mass-normalized mode shape)"
     return f"{what}modal coordinate of {body}"
@@ -461,17 +631,35 @@ def _data_hash(data):
 
 def _header(data, vr, guid, model_identifier, data_hash):
     sat = data["satellite"]
-    quantities = "\n".join(f" *   {name} = {getattr(sat, name)!r} {unit}" for name, unit, _ in SATELLITE_QUANTITIES)
+    constants = data["constants"]
+    if data["general"]:
+        booms = ", ".join(boom.name for boom in sat.booms)
+        about = (f" * General satellite (three-axis plant): {len(sat.booms)} booms ({_c_comment(booms)}), "
+                 f"{len(sat.thrusters)} thrusters\n"
+                 f" * Satellite sha256 (its SI description, GeneralSatellite.as_dict as JSON): "
+                 f"{data['satellite_hash']}")
+        rigid = "rigid translations x, y, z, rigid rotations about principal axes 1, 2, 3"
+    else:
+        about = "\n".join(f" *   {name} = {getattr(sat, name)!r} {unit}" for name, unit, _ in constants)
+        rigid = "rigid translation, rigid rotation"
     names = lambda items: "{" + ", ".join(_c_string(i) for i in items) + "}"   # noqa: E731
+    if constants:
+        constant_arrays = f"""/* the satellite's quantities (SI), informative constants */
+static const double flexsat_real_constants[FLEXSAT_N_REAL_CONSTANTS] = {_c_array(data['constant_values'])};
+static const char *const flexsat_constant_names[FLEXSAT_N_REAL_CONSTANTS] = {names(n for n, _, _ in constants)};"""
+    else:     # C has no empty arrays: one placeholder each, never read (no value reference maps to it)
+        constant_arrays = """/* no Real constants (a general satellite): placeholders, never read */
+static const double flexsat_real_constants[1] = {0.0};
+static const char *const flexsat_constant_names[1] = {""};"""
     return f"""/*
  * modal_data.h -- GENERATED by {GENERATION_TOOL} (fmu/native.py); do not edit.
  *
  * Satellite: {_c_comment(sat.name)} (SI)
-{quantities}
+{about}
  * Flexible modes: {data['modes']}, default zeta = {data['zeta']!r}
  * Modal data sha256: {data_hash}
  *
- * Blocks j = 0 .. N_BLOCKS-1 (rigid translation, rigid rotation, flexible modes 1, 2, ...):
+ * Blocks j = 0 .. N_BLOCKS-1 ({rigid}, flexible modes 1, 2, ...):
  * states x[2j] = q_j, x[2j+1] = dq_j; der(dq_j) = -omega_sq[j] q_j - 2 zeta omega[j] dq_j + b[j] . u;
  * outputs y[k] = sum_j c_position[k][j] q_j + c_velocity[k][j] dq_j.
  */
@@ -487,7 +675,7 @@ def _header(data, vr, guid, model_identifier, data_hash):
 #define FLEXSAT_N_STATES {2 * data['blocks']}
 #define FLEXSAT_N_INPUTS {len(data['inputs'])}
 #define FLEXSAT_N_OUTPUTS {len(data['outputs'])}
-#define FLEXSAT_N_REAL_CONSTANTS {len(SATELLITE_QUANTITIES)}
+#define FLEXSAT_N_REAL_CONSTANTS {len(constants)}
 #define FLEXSAT_ZETA_DEFAULT {_c_double(data['zeta'])}
 
 /* value references (modelDescription.xml) */
@@ -513,12 +701,10 @@ static const double flexsat_c_velocity[FLEXSAT_N_OUTPUTS][FLEXSAT_N_BLOCKS] = {_
 /* nominal values of the states (fmi2GetNominalsOfContinuousStates): see fmu/native.py _nominals */
 static const double flexsat_nominal[FLEXSAT_N_STATES] = {_c_array(data['nominal'])};
 
-/* the satellite's quantities (SI), informative constants */
-static const double flexsat_real_constants[FLEXSAT_N_REAL_CONSTANTS] = {_c_array([getattr(sat, n) for n, _, _ in SATELLITE_QUANTITIES])};
+{constant_arrays}
 
 static const char *const flexsat_input_names[FLEXSAT_N_INPUTS] = {names(n for n, _, _ in data['inputs'])};
 static const char *const flexsat_output_names[FLEXSAT_N_OUTPUTS] = {names(n for n, _, _ in data['outputs'])};
-static const char *const flexsat_constant_names[FLEXSAT_N_REAL_CONSTANTS] = {names(n for n, _, _ in SATELLITE_QUANTITIES)};
 static const char *const flexsat_state_names[FLEXSAT_N_STATES] = {names(data['states'])};
 static const char *const flexsat_derivative_names[FLEXSAT_N_STATES] = {names(f'der({s})' for s in data['states'])};
 
@@ -528,6 +714,18 @@ static const char *const flexsat_derivative_names[FLEXSAT_N_STATES] = {names(f'd
 
 # -- model description ---------------------------------------------------------------------
 
+def _description(data):
+    """The modelDescription's description: the satellite, the modes, the interfaces."""
+    sat = data["satellite"]
+    tail = (f"{data['modes']} flexible modes), compiled C: Model Exchange (modal ODE) and Co-Simulation (exact "
+            f"zero-order-hold steps)")
+    if not data["general"]:
+        return f"Truncated modal model of a satellite with two flexible booms ({_xml_text(sat.name)}, {tail}"
+    return (f"Truncated three-axis modal model of a general satellite: a rigid body with {len(sat.booms)} "
+            f"flexible booms in 3-D and {len(sat.thrusters)} thrusters ({_xml_text(sat.name)}, six rigid-body "
+            f"modes, {tail}")
+
+
 def _model_description(data, vr, guid, model_identifier):
     sat = data["satellite"]
     n_x = 2 * data["blocks"]
@@ -535,9 +733,7 @@ def _model_description(data, vr, guid, model_identifier):
         "fmiVersion": "2.0",
         "modelName": model_identifier,
         "guid": guid,
-        "description": (f"Truncated modal model of a satellite with two flexible booms ({_xml_text(sat.name)}, "
-                        f"{data['modes']} flexible modes), compiled C: Model Exchange (modal ODE) and "
-                        f"Co-Simulation (exact zero-order-hold steps)"),
+        "description": _description(data),
         "author": "flexsat",
         "generationTool": GENERATION_TOOL,
         "variableNamingConvention": "flat",
@@ -573,10 +769,10 @@ def _model_description(data, vr, guid, model_identifier):
     for k, (name, unit, description) in enumerate(data["outputs"]):
         index[name] = add(name, vr["output0"] + k, description, "output", "continuous", initial="calculated",
                           unit=unit)
-    for k, (name, unit, text) in enumerate(SATELLITE_QUANTITIES):
+    for k, (name, unit, text) in enumerate(data["constants"]):
         index[name] = add(name, vr["constant0"] + k,
                           f"{text} ({unit.replace('.', ' ')}; built into this FMU: {_xml_text(sat.name)})",
-                          "local", "constant", initial="exact", unit=unit, start=repr(float(getattr(sat, name))))
+                          "local", "constant", initial="exact", unit=unit, start=repr(data["constant_values"][k]))
     index["n_modes"] = add("n_modes", vr["n_modes"], "number of flexible modes kept, in frequency order (built "
                            "into this FMU)", "local", "constant", kind="Integer", initial="exact",
                            start=str(data["modes"]))
@@ -739,18 +935,21 @@ def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out
 
     Parameters
     ----------
-    satellite : statespace.Satellite, optional
-        Any unit system (converted to SI); default ATS-D.
+    satellite : statespace.Satellite or statespace.GeneralSatellite, optional
+        Any unit system (converted to SI); default ATS-D.  A `GeneralSatellite` gives the
+        three-axis plant (`statespace.general_plant`), with its signals.
     modes : int
         Flexible modes kept, in [1, statespace.limits.MAX_MODES].
     zeta : float
         Default (start) value of the tunable damping ratio, [0, 1).
     out_dir : str or Path
         Output folder (created; removed again if the build fails and it was created).
-    stations : sequence of statespace.Station
+    stations : sequence of statespace.Station or statespace.general_plant.BoomStation
         Extra outputs, at most statespace.limits.MAX_STATIONS, with unique names (ASCII letters,
         digits, '_') that differ from the FMU's other variables; positions in m (the FMU is SI), on the
-        satellite: u in [-(R + L0), R + L0] (displacement), z in [0, L0] (bending moment).
+        satellite.  The paper's satellite: `Station`, u in [-(R + L0), R + L0] (displacement), z in
+        [0, L0] (bending moment).  A general satellite: `BoomStation` (deflection, bending_moment,
+        twist, torsional_moment), its distance in [0, length of its boom].
     name : str
         modelIdentifier and file stem; must contain ``native`` and be a C identifier.
     compiler : str, optional
@@ -777,6 +976,7 @@ def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out
 
 def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, labels):
     from statespace import Satellite, Station
+    from statespace.general_satellite import GeneralSatellite
 
     # every check first: nothing is computed, created or compiled for a request that will be refused
     name = _check_name(name, labels["name"])
@@ -784,10 +984,14 @@ def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_in
     zeta = _check_zeta(zeta, labels["zeta"])
     nominal_input = _check_nominal_input(nominal_input, labels["nominal_input"])
     satellite = Satellite.ats_d() if satellite is None else satellite
-    if not isinstance(satellite, Satellite):
-        raise ValueError(f"satellite must be a statespace.Satellite, got {type(satellite).__name__}")
-    stations = tuple(s if isinstance(s, Station) else Station(s.name, s.quantity, s.position, s.boom)
-                     for s in _check_stations(stations, satellite.to_si(), labels["stations"]))
+    if not isinstance(satellite, (Satellite, GeneralSatellite)):
+        raise ValueError(f"satellite must be a statespace.Satellite or a statespace.GeneralSatellite, got "
+                         f"{type(satellite).__name__}")
+    if isinstance(satellite, GeneralSatellite):      # BoomStation objects, checked
+        stations = _check_stations(stations, satellite.to_si(), labels["stations"])
+    else:
+        stations = tuple(s if isinstance(s, Station) else Station(s.name, s.quantity, s.position, s.boom)
+                         for s in _check_stations(stations, satellite.to_si(), labels["stations"]))
     compiler_source = labels["compiler"] if compiler is not None else "$CC" if os.environ.get("CC") else None
     compiler = find_compiler(compiler, labels["compiler"])
     platform_name, extension = _platform()
@@ -840,30 +1044,76 @@ def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_in
 
 # -- command line -----------------------------------------------------------------------------
 
-#: a --station option as written: checked (with the build's other inputs) by `_check_stations`
+#: a --station option as written: interpreted for its satellite by `station_options`, then checked (with the
+#: build's other inputs) by `_check_stations`
 StationOption = namedtuple("StationOption", "name quantity position boom text")
+
+PAPER_STATION_SYNTAX = "NAME:QUANTITY:POSITION[:BOOM] with QUANTITY displacement or bending_moment"
+GENERAL_STATION_SYNTAX = ("NAME:QUANTITY:DISTANCE:BOOM with QUANTITY deflection, bending_moment, twist or "
+                          "torsional_moment (DISTANCE in m from the root of the boom named BOOM)")
+
+
+class StationSyntaxError(ValueError):
+    """A --station written in the syntax of the other satellite schema (a command-line error: status 2)."""
 
 
 def _station(text):
-    """NAME:QUANTITY:POSITION[:BOOM] -> StationOption (the syntax only; the values are checked by the build)."""
+    """NAME:QUANTITY:POSITION[:BOOM] -> StationOption (BOOM as written, or None): the syntax both satellite
+    schemas share; `station_options` interprets it for the satellite, the build checks the values."""
     parts = text.split(":")
     if len(parts) not in (3, 4):
-        raise argparse.ArgumentTypeError(f"station {text!r}: expected NAME:QUANTITY:POSITION[:BOOM]")
+        raise argparse.ArgumentTypeError(f"station {text!r}: expected NAME:QUANTITY:POSITION[:BOOM] (the paper's "
+                                         f"satellite) or NAME:QUANTITY:DISTANCE:BOOM (a general satellite)")
     name, quantity = parts[0], parts[1]
     try:
         position = float(parts[2])
     except ValueError:
-        raise argparse.ArgumentTypeError(f"station {text!r}: POSITION {parts[2]!r} is not a number (m)") from None
-    boom = 1
-    if len(parts) == 4:
-        if quantity != "bending_moment":
-            raise argparse.ArgumentTypeError(f"station {text!r}: BOOM is given for a bending_moment station only "
-                                             f"(a displacement station's position u names its boom by its sign)")
-        try:
-            boom = int(parts[3])
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"station {text!r}: BOOM {parts[3]!r} must be 1 or 2") from None
-    return StationOption(name, quantity, position, boom, text)
+        what = "DISTANCE" if quantity in GENERAL_QUANTITIES and quantity not in QUANTITIES else "POSITION"
+        raise argparse.ArgumentTypeError(f"station {text!r}: {what} {parts[2]!r} is not a number (m)") from None
+    return StationOption(name, quantity, position, parts[3] if len(parts) == 4 else None, text)
+
+
+def station_options(options, satellite):
+    """The --station `options` (`StationOption`) interpreted for `satellite` (None: ATS-D).
+
+    The paper's satellite: BOOM (bending_moment only) the number 1 or 2, default 1; a general
+    satellite: BOOM a boom's name, required.  A station in the other schema's syntax raises
+    `StationSyntaxError` (one line, quoting the option).
+    """
+    general = _is_general(satellite)
+    interpreted = []
+    for option in options:
+        text, quantity, boom = option.text, option.quantity, option.boom
+        if general:
+            if quantity in QUANTITIES and quantity not in GENERAL_QUANTITIES \
+                    or boom is not None and re.fullmatch(r"\s*[+-]?[0-9]+\s*", boom):
+                raise StationSyntaxError(f"station {text!r}: that is the station syntax of the paper's two-boom "
+                                         f"satellite ({PAPER_STATION_SYNTAX}, BOOM 1 or 2); {satellite.name!r} is "
+                                         f"a general satellite: {GENERAL_STATION_SYNTAX}")
+            if boom is None:
+                raise StationSyntaxError(f"station {text!r}: BOOM is missing: {satellite.name!r} is a general "
+                                         f"satellite, whose stations name their boom: {GENERAL_STATION_SYNTAX} "
+                                         f"(NAME:QUANTITY:POSITION is the paper's two-boom satellite's syntax)")
+            interpreted.append(option)
+            continue
+        if quantity in GENERAL_QUANTITIES and quantity not in QUANTITIES:
+            raise StationSyntaxError(f"station {text!r}: that is the station syntax of a general satellite "
+                                     f"(NAME:QUANTITY:DISTANCE:BOOM); the paper's two-boom satellite takes "
+                                     f"{PAPER_STATION_SYNTAX}")
+        if boom is None:
+            boom = 1
+        elif quantity != "bending_moment":
+            raise StationSyntaxError(f"station {text!r}: BOOM is given for a bending_moment station only "
+                                     f"(a displacement station's position u names its boom by its sign)")
+        else:
+            try:
+                boom = int(boom)
+            except ValueError:
+                named = (" (a boom's name is the station syntax of a general satellite)"
+                         if boom.isidentifier() else "")
+                raise StationSyntaxError(f"station {text!r}: BOOM {boom!r} must be 1 or 2{named}") from None
+        interpreted.append(option._replace(boom=boom))
+    return interpreted
 
 
 def _number(parse):
@@ -910,8 +1160,10 @@ def add_arguments(parser, out=True):
                         metavar="NAME:QUANTITY:POSITION[:BOOM]",
                         help="extra output: QUANTITY displacement (POSITION u from the centre of mass, m, in "
                              "[-(R + L0), R + L0]) or bending_moment (POSITION z from the root of BOOM 1 or 2, m, "
-                             f"in [0, L0]); NAME unique, letters, digits and '_'; repeatable, at most "
-                             f"{MAX_STATIONS}")
+                             "in [0, L0]); for a general satellite NAME:QUANTITY:DISTANCE:BOOM, QUANTITY "
+                             "deflection, bending_moment (outputs NAME_1, NAME_2), twist or torsional_moment "
+                             "(output NAME), DISTANCE from the root of the boom named BOOM, m; NAME unique, "
+                             f"letters, digits and '_'; repeatable, at most {MAX_STATIONS}")
     parser.add_argument("--nominal-input", type=_number(float), metavar="U",
                         help="input magnitude (N, N m) behind the states' nominal values, which importers use "
                              f"for absolute tolerances in Model Exchange (default {NOMINAL_INPUT:g})")
@@ -921,7 +1173,8 @@ def add_arguments(parser, out=True):
 
 
 def load_satellite(path, label="--satellite"):
-    """`Satellite.from_toml(path)`, every failure a one-line `ValueError` naming `label` and the file."""
+    """`Satellite.from_toml(path)` (a `Satellite` or a `GeneralSatellite`), every failure a one-line
+    `ValueError` naming `label` and the file."""
     from statespace import Satellite
     where = f"{label} {str(path)!r}"
     file = Path(path)
@@ -936,11 +1189,8 @@ def load_satellite(path, label="--satellite"):
             raise ValueError(f"{where}: not a regular file (a TOML satellite description is expected)")
     except OSError as error:
         raise ValueError(f"{where}: {error.strerror or error}") from None
-    from statespace.modes import check_satellite
     try:
-        satellite = Satellite.from_toml(file)
-        check_satellite(satellite)          # the plant FMUs take the paper's two-boom satellite
-        return satellite
+        return Satellite.from_toml(file)    # a Satellite (the paper's schema) or a GeneralSatellite
     except UnicodeDecodeError as error:
         raise ValueError(f"{where}: not UTF-8 text (byte {error.object[error.start]:#04x} at offset "
                          f"{error.start}): a TOML file is UTF-8") from None
@@ -973,8 +1223,13 @@ def run(args):
 def _run(args):
     try:
         satellite = load_satellite(args.satellite) if args.satellite is not None else None
+        try:
+            stations = station_options(args.station, satellite)
+        except StationSyntaxError as error:      # as argparse reports a --station that does not parse
+            print(f"error: argument {CLI_LABELS['stations']}: {one_line(error)}", file=sys.stderr)
+            return 2
         path = _build(satellite, DEFAULT_MODES if args.modes is None else args.modes,
-                      DEFAULT_ZETA if args.zeta is None else args.zeta, args.out, args.station,
+                      DEFAULT_ZETA if args.zeta is None else args.zeta, args.out, stations,
                       MODEL_IDENTIFIER if args.name is None else args.name, getattr(args, "cc", None),
                       NOMINAL_INPUT if args.nominal_input is None else args.nominal_input, CLI_LABELS)
     except (NativeBuildError, OSError, ValueError, ArithmeticError) as error:

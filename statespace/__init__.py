@@ -3,25 +3,26 @@
 Public API::
 
     from statespace import Satellite, natural_modes, rigid_body_modes     # the paper's satellite
-    from statespace import GeneralSatellite, RigidBody, Boom              # any rigid body with booms in 3-D
+    from statespace import GeneralSatellite, RigidBody, Boom, Thruster    # any rigid body with booms in 3-D
     from statespace import finite_element_modes      # the independent second opinion
-    from statespace import plant, Station, discretize                     # the modal state-space plant
+    from statespace import plant, Station, BoomStation, discretize        # the modal state-space plant
     from statespace import frequency_response, frequency_grid, plot_bode  # its exact frequency response
     from statespace import analyze_loop, modes_needed                     # crossovers, margins, truncation
     from statespace import periodic_response, resonance_survey, critical_damping_ratio   # forced response
 """
 from .satellite import Satellite
-from .general_satellite import Boom, GeneralSatellite, RigidBody
+from .general_satellite import Boom, GeneralSatellite, RigidBody, Thruster
 from .modes import Mode, NaturalModes, natural_modes, rigid_body_modes
 from .finite_element import finite_element_modes
 
-__all__ = ["Satellite", "GeneralSatellite", "RigidBody", "Boom", "natural_modes", "rigid_body_modes",
+__all__ = ["Satellite", "GeneralSatellite", "RigidBody", "Boom", "Thruster", "natural_modes", "rigid_body_modes",
            "NaturalModes", "Mode", "finite_element_modes"]
 from .plant import plant, Station
+from .general_plant import BoomStation
 from .discretization import discretize
 from .frequency_response import frequency_response, frequency_grid
 
-__all__ += ["plant", "Station", "discretize", "frequency_response", "frequency_grid"]
+__all__ += ["plant", "Station", "BoomStation", "discretize", "frequency_response", "frequency_grid"]
 # The analysis helpers load on first use (PEP 562): they pull in scipy.optimize, which would add
 # about 0.7 s to every `import statespace` (every command line and FMU start).
 _LAZY = {"plot_bode": ".bode", "analyze_loop": ".loop_analysis", "modes_needed": ".convergence",

@@ -6,15 +6,19 @@ the origin of the body axes) and booms clamped at root points ``r``, each along
 a unit ``direction`` e with a ``lateral`` cross-section axis a1 (a2 = e x a1),
 two bending stiffnesses, optional torsion, and a tip body (mass at the tip
 point, inertia tensor about the tip point in the boom's (e, a1, a2) axes).
-This module validates a description and gives its rigid-body mass properties;
-the modes are elsewhere.  All quantities are in the satellite's own unit
-system (``"US"``: slug, ft, lb, s; ``"SI"``: kg, m, N, s).
+Thrusters (forces of fixed direction and magnitude at a point of the body or
+at a distance along a boom, the plant's inputs) are part of the description.
+This module validates a description and gives its rigid-body mass
+properties; the modes are elsewhere.  All quantities are in the satellite's
+own unit system (``"US"``: slug, ft, lb, s; ``"SI"``: kg, m, N, s).
 
-Every error is one `ValueError` line naming the boom and the TOML key, the
-value and the accepted range.
+Every error is one `ValueError` line naming the boom or thruster and the TOML
+key, the value and the accepted range.  Boom and thruster names become signal
+names, so each is a Python identifier, unique among the booms and thrusters
+together and none of `RESERVED_SIGNAL_NAMES`.
 """
 
-__all__ = ["RigidBody", "Boom", "GeneralSatellite"]
+__all__ = ["RigidBody", "Boom", "Thruster", "GeneralSatellite"]
 
 import math
 import numbers
@@ -34,14 +38,28 @@ SYMMETRY_TOLERANCE = 1e-9
 INERTIA_TOLERANCE = 1e-10
 #: a lateral whose part perpendicular to the boom is below this fraction of its length is along the boom
 ALONG_BOOM_TOLERANCE = 1e-6
+#: a vector whose squared length is 1 to this many machine epsilons is kept as given, already unit (so
+#: that a direction written by `GeneralSatellite.as_dict` reads back to the last bit)
+UNIT_TOLERANCE_EPS = 8
 #: the inertia about the centre of mass is positive definite if its smallest principal moment exceeds
 #: this fraction of the largest (rounding of an exactly zero moment stays well below it)
 DEFINITE_TOLERANCE = 1e-12
+
+#: thrusters of one satellite (a real one has 8 to 24)
+MAX_THRUSTERS = 100
+#: the plant's fixed signal names, which no boom or thruster may take
+RESERVED_SIGNAL_NAMES = ("torque_x", "torque_y", "torque_z", "force_x", "force_y", "force_z",
+                         "attitude_x", "attitude_y", "attitude_z", "rate_x", "rate_y", "rate_z",
+                         "translation_x", "translation_y", "translation_z")
+#: a thruster on a boom may lie this fraction of the boom's length beyond its tip (rounding of units)
+DISTANCE_TOLERANCE = 1e-12
 
 _BODY_KEYS = ("mass", "weight", "inertia")
 _BOOM_KEYS = ("name", "root", "direction", "lateral", "length", "mass_per_length", "bending_stiffness",
               "torsional_stiffness", "polar_inertia_per_length", "tip_mass", "tip_weight", "tip_inertia")
 _REQUIRED_BOOM_KEYS = ("root", "direction", "length", "mass_per_length", "bending_stiffness")
+_THRUSTER_KEYS = ("name", "position", "boom", "distance", "direction", "thrust")
+_REQUIRED_THRUSTER_KEYS = ("direction", "thrust")
 
 
 # -- checks of one value, shared by the dataclasses and the file reader (which adds unit names) ---------
@@ -98,9 +116,19 @@ def _vector(label, value, unit=""):
     return _read_only([_real(f"{label} entry {i + 1}", item, unit) for i, item in enumerate(items)])
 
 
+def _is_unit(vector):
+    """True when |vector|^2 is 1 to `UNIT_TOLERANCE_EPS` machine epsilons (rounding of a normalized vector)."""
+    return abs(float(np.dot(vector, vector)) - 1.0) <= UNIT_TOLERANCE_EPS * np.finfo(float).eps
+
+
 def _unit_vector(label, value):
-    """A nonzero 3-vector made of length 1 (scaled first, so that 1e300 or 1e-320 entries work)."""
+    """A nonzero 3-vector made of length 1 (scaled first, so that 1e300 or 1e-320 entries work).
+
+    One already of length 1 (to rounding, `_is_unit`) is returned as given.
+    """
     vector = _vector(label, value)
+    if _is_unit(vector):
+        return vector
     scale = np.max(np.abs(vector))
     if scale == 0:
         raise ValueError(f"{label} = {vector.tolist()} is zero: it must be a nonzero vector")
@@ -110,6 +138,16 @@ def _unit_vector(label, value):
 
 def _format(values):
     return "[" + ", ".join(f"{v:.9g}" for v in values) + "]"
+
+
+def _signal_name(label, name):
+    """Refuse a boom or thruster `name` (a str) that cannot become a signal name; `label` names the part."""
+    if not name.isidentifier():
+        raise ValueError(f"{label}: key 'name' must be a Python identifier (letters, digits and underscores, "
+                         f"not starting with a digit, e.g. 'antenna_plus_y'): signal names are built from it")
+    if name in RESERVED_SIGNAL_NAMES:
+        raise ValueError(f"{label}: key 'name' is one of the plant's fixed signal names "
+                         f"({', '.join(RESERVED_SIGNAL_NAMES)}); choose another")
 
 
 def _inertia(label, value, unit=""):
@@ -285,7 +323,9 @@ class Boom(_CompareFields):
         Inertia tensor of the tip body about the tip point in (e, a1, a2)
         axes (slug ft^2 | kg m^2), as for `RigidBody.inertia`; default 0.
     name : str or None, optional
-        Unique within a satellite; None gets ``boom_k`` from `GeneralSatellite`.
+        A Python identifier (signal names are built from it), unique among
+        the satellite's booms and thrusters, none of `RESERVED_SIGNAL_NAMES`;
+        None gets ``boom_k`` from `GeneralSatellite`.
 
     Attributes
     ----------
@@ -330,6 +370,8 @@ class Boom(_CompareFields):
         if self.name is not None and not isinstance(self.name, str):
             raise ValueError(f"boom: key 'name' must be a string, got {type(self.name).__name__} {_brief(self.name)}")
         label = self.label
+        if self.name is not None:
+            _signal_name(label, self.name)
 
         def key(name):
             return f"{label}: key '{name}'"
@@ -365,12 +407,15 @@ class Boom(_CompareFields):
             if scale == 0:
                 raise ValueError(f"{key('lateral')} = {given.tolist()} is zero: it must be a nonzero vector "
                                  f"perpendicular to the boom")
-            given = given / scale
-            across = given - np.dot(given, direction) * direction
-            if np.linalg.norm(across) <= ALONG_BOOM_TOLERANCE * np.linalg.norm(given):
-                raise ValueError(f"{key('lateral')} = {shown} is along the boom (direction "
-                                 f"{_format(direction)}): it must have a part perpendicular to the direction")
-            lateral = _perpendicular_part(given, direction)
+            if _is_unit(given) and abs(float(np.dot(given, direction))) <= UNIT_TOLERANCE_EPS * np.finfo(float).eps:
+                lateral = given              # already resolved (e.g. written by as_dict): kept to the last bit
+            else:
+                given = given / scale
+                across = given - np.dot(given, direction) * direction
+                if np.linalg.norm(across) <= ALONG_BOOM_TOLERANCE * np.linalg.norm(given):
+                    raise ValueError(f"{key('lateral')} = {shown} is along the boom (direction "
+                                     f"{_format(direction)}): it must have a part perpendicular to the direction")
+                lateral = _perpendicular_part(given, direction)
         put("direction", _read_only(direction))
         put("lateral", _read_only(lateral))
 
@@ -426,6 +471,142 @@ class Boom(_CompareFields):
 
 
 @dataclass(frozen=True, eq=False)
+class Thruster(_CompareFields):
+    """A thruster: a force of fixed direction and magnitude on the satellite, at a body point or on a boom.
+
+    Parameters
+    ----------
+    direction : array_like, shape (3,)
+        Direction of the force on the satellite (body axes; the exhaust
+        leaves the opposite way), nonzero; made unit.
+    thrust : float
+        Magnitude of the force (lb | N), > 0.
+    position : array_like, shape (3,), optional
+        Point of application in body axes, from the body's centre of mass
+        (ft | m): a thruster on the rigid body.
+    boom : str, optional
+        Instead of `position`: the name of the boom that carries the
+        thruster, with `distance`.
+    distance : float, optional
+        With `boom`: the distance from the boom's root along it (ft | m),
+        in [0, length] (checked by `GeneralSatellite`, which knows the boom).
+    name : str or None, optional
+        A Python identifier (the plant's input is named by it), unique among
+        the satellite's booms and thrusters, none of `RESERVED_SIGNAL_NAMES`;
+        None gets ``thruster_k`` from `GeneralSatellite`.
+
+    Exactly one of `position` and (`boom` with `distance`) is given.
+
+    Attributes
+    ----------
+    direction : ndarray, shape (3,)
+        Read-only, unit.
+    position : ndarray, shape (3,), or None
+        Read-only; None for a thruster on a boom.
+    boom : str or None
+    distance : float or None
+    thrust : float
+    name : str or None
+
+    Notes
+    -----
+    Messages name the parameter as its TOML key, e.g. ``thruster 'roll_plus_a':
+    key 'thrust' = 0.0 is out of range: ...``.
+
+    Examples
+    --------
+    >>> jet = Thruster(direction=[0, 0, -2], thrust=0.5, position=[0.0, -0.5, 1.0], name="roll_plus_a")
+    >>> jet.direction.tolist(), jet.force.tolist(), jet.point().tolist()
+    ([0.0, 0.0, -1.0], [0.0, 0.0, -0.5], [0.0, -0.5, 1.0])
+    """
+
+    direction: np.ndarray
+    thrust: float
+    position: np.ndarray = None
+    boom: str = None
+    distance: float = None
+    name: str = None
+
+    def __post_init__(self):
+        if self.name is not None and not isinstance(self.name, str):
+            raise ValueError(f"thruster: key 'name' must be a string, got {type(self.name).__name__} "
+                             f"{_brief(self.name)}")
+        label = self.label
+        if self.name is not None:
+            _signal_name(label, self.name)
+
+        def key(name):
+            return f"{label}: key '{name}'"
+
+        def put(name, value):
+            object.__setattr__(self, name, value)
+
+        put("direction", _read_only(_unit_vector(key("direction"), self.direction)))
+        put("thrust", positive_number(key("thrust"), self.thrust))
+        on_boom = self.boom is not None or self.distance is not None
+        if self.position is not None and on_boom:
+            given = "'boom'" if self.boom is not None else "'distance'"
+            raise ValueError(f"{label}: give either key 'position' (on the body) or keys 'boom' and 'distance' "
+                             f"(on a boom), not both ('position' and {given} given)")
+        if self.position is not None:
+            put("position", _vector(key("position"), self.position))
+            return
+        if not on_boom:
+            raise ValueError(f"{label}: missing key 'position' (a point on the body) or keys 'boom' and "
+                             f"'distance' (a point on a boom)")
+        if self.boom is None:
+            raise ValueError(f"{key('distance')} needs key 'boom', the name of the boom it is measured along")
+        if not isinstance(self.boom, str):
+            raise ValueError(f"{key('boom')} must be the name of a boom (a string), got "
+                             f"{type(self.boom).__name__} {_brief(self.boom)}")
+        if self.distance is None:
+            raise ValueError(f"{key('boom')} needs key 'distance', from the root of boom {self.boom!r} along it")
+        put("distance", positive_number(key("distance"), self.distance, allow_zero=True))
+
+    @property
+    def label(self):
+        """``thruster 'name'`` for messages (``thruster`` while unnamed)."""
+        return "thruster" if self.name is None else f"thruster {self.name!r}"
+
+    @property
+    def on_boom(self):
+        """True for a thruster carried by a boom (`boom`, `distance`), False for one on the body."""
+        return self.position is None
+
+    @property
+    def force(self):
+        """thrust * direction, the force on the satellite in body axes (lb | N), shape (3,), read-only."""
+        return _read_only(self.thrust * self.direction)
+
+    def point(self, satellite=None):
+        """The point of application in body axes of the undeformed satellite (ft | m), shape (3,), read-only.
+
+        Parameters
+        ----------
+        satellite : GeneralSatellite, optional
+            The satellite that carries the thruster; needed for a thruster
+            on a boom (its point is root + distance * direction of that
+            boom), ignored for one on the body.
+
+        Raises
+        ------
+        ValueError
+            For a thruster on a boom without a satellite, or with one that
+            has no boom of that name.
+        """
+        if self.position is not None:
+            return self.position
+        if not isinstance(satellite, GeneralSatellite):
+            raise ValueError(f"{self.label} is on boom {self.boom!r}: its point needs the GeneralSatellite "
+                             f"that carries it, got {type(satellite).__name__}")
+        for boom in satellite.booms:
+            if boom.name == self.boom:
+                return _read_only(boom.root + self.distance * boom.direction)
+        raise ValueError(f"{self.label}: key 'boom' = {self.boom!r} names no boom of {satellite.name!r} "
+                         f"(booms: {', '.join(satellite.boom_names)})")
+
+
+@dataclass(frozen=True, eq=False)
 class GeneralSatellite(_CompareFields):
     """A rigid body with K >= 1 booms in three dimensions, in one consistent unit system.
 
@@ -433,18 +614,24 @@ class GeneralSatellite(_CompareFields):
     ----------
     body : RigidBody
     booms : sequence of Boom
-        1 to `statespace.limits.MAX_BOOMS` booms with unique names; an
-        unnamed one becomes ``boom_k`` (k from 1, its place in the sequence).
+        1 to `statespace.limits.MAX_BOOMS` booms; an unnamed one becomes
+        ``boom_k`` (k from 1, its place in the sequence).
     units : {"SI", "US"}
         The unit system of every quantity (SI: kg, m, N; US: slug, ft, lb).
     name : str
         A label for tables and plots.
+    thrusters : sequence of Thruster, optional
+        0 to `MAX_THRUSTERS` thrusters (default none); an unnamed one
+        becomes ``thruster_k``.  One on a boom names an existing boom and
+        lies on it: distance in [0, length] (to `DISTANCE_TOLERANCE` of the
+        length).  Boom and thruster names are unique together.
 
     Attributes
     ----------
     body : RigidBody
     booms : tuple of Boom
     units, name : str
+    thrusters : tuple of Thruster
 
     Notes
     -----
@@ -467,6 +654,7 @@ class GeneralSatellite(_CompareFields):
     booms: tuple
     units: str = "SI"
     name: str = "satellite"
+    thrusters: tuple = ()
 
     def __post_init__(self):
         system = unit_system(self.units)
@@ -488,16 +676,50 @@ class GeneralSatellite(_CompareFields):
             if boom.name is None:
                 boom = replace(boom, name=f"boom_{k}")
             if boom.name in seen:
-                raise ValueError(f"{boom.label}: key 'name' is not unique (booms {seen[boom.name]} and {k}); "
-                                 f"boom names must be unique")
-            seen[boom.name] = k
+                raise ValueError(f"{boom.label}: key 'name' is not unique (booms {seen[boom.name][1]} and {k}); "
+                                 f"boom and thruster names must be unique together")
+            seen[boom.name] = ("boom", k)
             booms.append(boom)
         object.__setattr__(self, "units", system.name)
         object.__setattr__(self, "booms", tuple(booms))
+        object.__setattr__(self, "thrusters", self._checked_thrusters(seen))
         self._check_representable()
         self._check_definite()
 
     # -- checks ------------------------------------------------------------
+    def _checked_thrusters(self, seen):
+        """The thrusters as a tuple, named, each on the body or on one of the booms; `seen`: name -> (kind, k)."""
+        if isinstance(self.thrusters, Thruster) or not isinstance(self.thrusters, (list, tuple)):
+            raise ValueError(f"thrusters must be a sequence of Thruster, got {type(self.thrusters).__name__}")
+        if len(self.thrusters) > MAX_THRUSTERS:
+            raise ValueError(f"{len(self.thrusters)} thrusters: accepted range is 0 to {MAX_THRUSTERS} thrusters "
+                             f"(statespace.general_satellite.MAX_THRUSTERS)")
+        booms = {boom.name: boom for boom in self.booms}
+        length_unit = self.unit_system.length
+        thrusters = []
+        for k, thruster in enumerate(self.thrusters, start=1):
+            if not isinstance(thruster, Thruster):
+                raise ValueError(f"thruster {k} must be a Thruster, got {type(thruster).__name__}")
+            if thruster.name is None:
+                thruster = replace(thruster, name=f"thruster_{k}")
+            if thruster.name in seen:
+                kind, j = seen[thruster.name]
+                where = f"thrusters {j} and {k}" if kind == "thruster" else f"boom {j} and thruster {k}"
+                raise ValueError(f"{thruster.label}: key 'name' is not unique ({where}); "
+                                 f"boom and thruster names must be unique together")
+            seen[thruster.name] = ("thruster", k)
+            if thruster.on_boom:
+                if thruster.boom not in booms:
+                    raise ValueError(f"{thruster.label}: key 'boom' = {_brief(thruster.boom)} names no boom "
+                                     f"(booms: {', '.join(booms)})")
+                boom = booms[thruster.boom]
+                if thruster.distance > boom.length * (1.0 + DISTANCE_TOLERANCE):
+                    raise ValueError(f"{thruster.label}: key 'distance' = {thruster.distance!r} {length_unit} is "
+                                     f"off boom {boom.name!r}: accepted range is [0, {boom.length!r}] "
+                                     f"{length_unit}, its length")
+            thrusters.append(thruster)
+        return tuple(thrusters)
+
     def _check_representable(self):
         """Refuse parameters whose derived quantities overflow or vanish in floating point."""
         u = self.unit_system
@@ -625,8 +847,11 @@ class GeneralSatellite(_CompareFields):
             ``mass_per_length``, ``bending_stiffness`` (1 or 2 numbers),
             ``torsional_stiffness`` (optional), ``polar_inertia_per_length``
             (default 0), ``tip_mass`` or ``tip_weight`` (default 0),
-            ``tip_inertia`` (default 0).  Weights are in lb (US) or N (SI),
-            made masses with standard gravity.
+            ``tip_inertia`` (default 0); ``thruster`` (optional): a list of
+            tables with ``name`` (optional, default ``thruster_k``),
+            ``position`` or ``boom`` with ``distance``, ``direction`` and
+            ``thrust`` (lb | N).  Weights are in lb (US) or N (SI), made
+            masses with standard gravity.
         source : str
             Names the document in messages (the file name).
 
@@ -638,13 +863,16 @@ class GeneralSatellite(_CompareFields):
         ------
         ValueError
             One line ``{source}: boom 'name': key 'length' = ...`` naming
-            the boom and the key, the value and the accepted range with unit
-            names: both schemas, an unknown or missing key, a wrong type or
-            vector length, an out-of-range number, a zero direction, a
-            lateral along the boom, an inertia that is unsymmetric, not
-            positive semi-definite or breaks the triangle inequality,
-            duplicate names, no boom, too many booms, derived quantities
-            beyond floating point.
+            the boom or thruster and the key, the value and the accepted
+            range with unit names: both schemas, an unknown or missing key,
+            a wrong type or vector length, an out-of-range number, a zero
+            direction, a lateral along the boom, an inertia that is
+            unsymmetric, not positive semi-definite or breaks the triangle
+            inequality, a name that is not an identifier, reserved or not
+            unique among booms and thrusters, no boom, too many booms or
+            thrusters, a thruster with both a position and a boom, on an
+            unknown boom or off its boom, derived quantities beyond floating
+            point.
         """
         def fail(message):
             raise ValueError(f"{source}: {message}")
@@ -671,7 +899,7 @@ class GeneralSatellite(_CompareFields):
                             if (prefix, key) == ("body.", "radius") else "")
                     fail(f"{where}unknown key '{prefix}{key}' (allowed: {', '.join(sorted(allowed))}){hint}")
 
-        check_keys(document, ("name", "units", "body", "boom"), "")
+        check_keys(document, ("name", "units", "body", "boom", "thruster"), "")
         units = document.get("units")
         if units is None:
             fail("missing key 'units' (\"US\" or \"SI\")")
@@ -758,7 +986,43 @@ class GeneralSatellite(_CompareFields):
             if "tip_inertia" in table:
                 parameters["tip_inertia"] = value("tip_inertia", _inertia, system.inertia)
             booms.append(guarded("", lambda: Boom(**parameters)))
-        return guarded("", lambda: cls(body, booms, units=units, name=name))
+
+        tables = document.get("thruster", [])
+        if not isinstance(tables, list):
+            fail(f"key 'thruster' must be an array of tables ([[thruster]]), got {type(tables).__name__}")
+        if len(tables) > MAX_THRUSTERS:
+            fail(f"{len(tables)} [[thruster]] tables: accepted range is 0 to {MAX_THRUSTERS} thrusters "
+                 f"(statespace.general_satellite.MAX_THRUSTERS)")
+        thrusters = []
+        for k, table in enumerate(tables, start=1):
+            if not isinstance(table, dict):
+                fail(f"thruster {k}: must be a [[thruster]] table, got {type(table).__name__}")
+            thruster_name = table.get("name", f"thruster_{k}")
+            if not isinstance(thruster_name, str):
+                fail(f"thruster {k}: key 'name' must be a string, got {type(thruster_name).__name__} "
+                     f"{_brief(thruster_name)}")
+            where = f"thruster {thruster_name!r}: "
+            check_keys(table, _THRUSTER_KEYS, where)
+            for key in _REQUIRED_THRUSTER_KEYS:
+                if key not in table:
+                    fail(f"{where}missing key '{key}'")
+
+            def value(key, check, *args):
+                return guarded(where, lambda: check(f"key '{key}'", table[key], *args))
+
+            parameters = dict(
+                name=thruster_name,
+                direction=value("direction", _unit_vector),
+                thrust=guarded(where, lambda: positive_number("key 'thrust'", table["thrust"], unit=system.force)))
+            if "position" in table:
+                parameters["position"] = value("position", _vector, system.length)
+            if "boom" in table:
+                parameters["boom"] = table["boom"]
+            if "distance" in table:
+                parameters["distance"] = guarded(where, lambda: positive_number(
+                    "key 'distance'", table["distance"], allow_zero=True, unit=system.length))
+            thrusters.append(guarded("", lambda: Thruster(**parameters)))
+        return guarded("", lambda: cls(body, booms, units=units, name=name, thrusters=thrusters))
 
     # -- units and export --------------------------------------------------
     def in_units(self, units):
@@ -779,7 +1043,11 @@ class GeneralSatellite(_CompareFields):
             polar_inertia_per_length=boom.polar_inertia_per_length * kg * m,
             tip_mass=boom.tip_mass * kg, tip_inertia=boom.tip_inertia * (kg * m * m))
             for boom in self.booms)
-        return GeneralSatellite(body, booms, units=target.name, name=self.name)
+        thrusters = tuple(replace(
+            thruster, position=None if thruster.on_boom else thruster.position * m,
+            distance=thruster.distance * m if thruster.on_boom else None, thrust=thruster.thrust * n)
+            for thruster in self.thrusters)
+        return GeneralSatellite(body, booms, units=target.name, name=self.name, thrusters=thrusters)
 
     def to_si(self):
         """The same satellite in SI units (kg, m, N)."""
@@ -789,7 +1057,10 @@ class GeneralSatellite(_CompareFields):
         """The description as a JSON-ready nested dict in the TOML layout (`from_mapping` reads it back).
 
         The lateral of each boom is the resolved unit a1; ``torsional_stiffness``
-        is absent for a torsionally rigid boom; inertias are 3x3 lists.
+        is absent for a torsionally rigid boom; inertias are 3x3 lists.  Key
+        ``thruster`` is a list (empty without thrusters) of tables with
+        ``name``, ``position`` or ``boom`` and ``distance``, the unit
+        ``direction`` and ``thrust``.
         """
         booms = []
         for boom in self.booms:
@@ -802,9 +1073,18 @@ class GeneralSatellite(_CompareFields):
             entry.update(polar_inertia_per_length=boom.polar_inertia_per_length, tip_mass=boom.tip_mass,
                          tip_inertia=boom.tip_inertia.tolist())
             booms.append(entry)
+        thrusters = []
+        for thruster in self.thrusters:
+            entry = {"name": thruster.name}
+            if thruster.on_boom:
+                entry.update(boom=thruster.boom, distance=thruster.distance)
+            else:
+                entry["position"] = thruster.position.tolist()
+            entry.update(direction=thruster.direction.tolist(), thrust=thruster.thrust)
+            thrusters.append(entry)
         return {"name": self.name, "units": self.units,
                 "body": {"mass": self.body.mass, "inertia": self.body.inertia.tolist()},
-                "boom": booms}
+                "boom": booms, "thruster": thrusters}
 
     # -- derived quantities ------------------------------------------------
     @property
@@ -816,6 +1096,11 @@ class GeneralSatellite(_CompareFields):
     def boom_names(self):
         """The booms' names, in order (tuple of str)."""
         return tuple(boom.name for boom in self.booms)
+
+    @property
+    def thruster_names(self):
+        """The thrusters' names, in order (tuple of str; empty without thrusters)."""
+        return tuple(thruster.name for thruster in self.thrusters)
 
     @cached_property
     def total_mass(self):

@@ -113,17 +113,35 @@ def _wrap_deg(phase_rad):
 
 
 def _coupled_blocks(system):
-    """The SISO `system` without the modal blocks it neither drives nor sees.
+    """A minimal modal realization of the SISO `system`: blocks it neither drives nor sees dropped,
+    blocks of one natural frequency and damping merged into one.
 
     In modal form such a block is decoupled exactly (a symmetric mode in the
     torque -> attitude pair, the rigid translation); its undamped or lightly
-    damped poles would otherwise decide the closed loop's stability.
+    damped poles would otherwise decide the closed loop's stability.  Blocks
+    with the same (w, zeta) (the three rigid rotations of a three-axis
+    plant, a repeated frequency of a symmetric satellite) act as one: their
+    residues add, and the copies a single loop cannot reach would otherwise
+    stay at their open-loop poles.
     """
+    a = np.asarray(system.A, float)
     b = np.asarray(system.B, float)[1::2, 0]
     c = np.asarray(system.C, float)[0]
-    residue = np.abs(b) * (np.abs(c[0::2]) + np.abs(c[1::2]))
-    keep = np.repeat(residue > 1e-12 * residue.max(), 2)
-    return control.ss(system.A[np.ix_(keep, keep)], system.B[keep], system.C[:, keep], system.D)
+    position, velocity = c[0::2] * b, c[1::2] * b
+    residue = np.abs(position) + np.abs(velocity)
+    coupled = residue > 1e-12 * residue.max()
+    stiffness, damping = -a[1::2, 0::2].diagonal(), -a[1::2, 1::2].diagonal()
+    groups = {}
+    for j in np.flatnonzero(coupled):
+        groups.setdefault((stiffness[j], damping[j]), []).append(j)
+    n = len(groups)
+    a_min, b_min, c_min = np.zeros((2 * n, 2 * n)), np.zeros((2 * n, 1)), np.zeros((1, 2 * n))
+    for k, ((w2, two_zeta_w), members) in enumerate(groups.items()):
+        a_min[2 * k, 2 * k + 1] = 1.0
+        a_min[2 * k + 1, 2 * k], a_min[2 * k + 1, 2 * k + 1] = -w2, -two_zeta_w
+        b_min[2 * k + 1, 0] = 1.0
+        c_min[0, 2 * k], c_min[0, 2 * k + 1] = position[members].sum(), velocity[members].sum()
+    return control.ss(a_min, b_min, c_min, system.D)
 
 
 def analyze_loop(plant_system, controller, output="attitude", input="torque", omega=None, band=None):

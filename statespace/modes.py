@@ -426,8 +426,8 @@ def check_satellite(satellite):
         from .general_satellite import GeneralSatellite
         if isinstance(satellite, GeneralSatellite):
             raise ValueError(f"satellite must be a statespace.Satellite (the symmetric double-beam satellite): "
-                             f"{satellite.name!r} is a GeneralSatellite, whose exact modes are available "
-                             f"(natural_modes) but whose plant, forced response and FMUs are not built yet")
+                             f"{satellite.name!r} is a GeneralSatellite, which takes natural_modes, plant, the "
+                             f"plant FMUs and scenarios/three_axis.py; this function takes the paper's satellite")
         raise ValueError(f"satellite must be a statespace.Satellite, got {type(satellite).__name__}")
 
 

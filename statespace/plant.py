@@ -18,7 +18,7 @@ centre, ``tip_deflection_1``/``_2`` (elastic, from the body-fixed axis),
 named stations.  See `statespace.signals` for units.
 """
 
-__all__ = ["plant", "modal_parameters", "check_modal_plant", "modes_below", "Station"]
+__all__ = ["plant", "modal_parameters", "check_modal_plant", "modes_below", "Station", "truncate"]
 
 import math
 import numbers
@@ -170,7 +170,7 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
 
     Parameters
     ----------
-    satellite : Satellite
+    satellite : Satellite or GeneralSatellite
     modes : int, optional
         Number of flexible modes kept, 0 .. `statespace.limits.MAX_MODES`
         (2000), in frequency order.
@@ -207,7 +207,16 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
     >>> g = plant(Satellite.ats_d(), modes=6, zeta=1e-3)
     >>> g.nstates, g.input_labels
     (16, ['torque', 'force', 'thruster'])
+
+    A `GeneralSatellite` gets its three-axis plant
+    (`statespace.general_plant.general_plant`, with `BoomStation` stations).
     """
+    from .general_satellite import GeneralSatellite
+    if isinstance(satellite, GeneralSatellite):
+        from .general_plant import general_plant
+        return general_plant(satellite, modes=modes, zeta=zeta, omega_max=omega_max,
+                             static_correction=static_correction, stations=stations,
+                             reference_modes=None if reference_modes == 1000 else reference_modes, name=name)
     check_satellite(satellite)
     if not isinstance(static_correction, (bool, np.bool_)):
         raise ValueError(f"static_correction must be True or False, got {static_correction!r}")
@@ -261,6 +270,49 @@ def _residual_flexibility(satellite, count, stations, output_names, reference_mo
         if output != "rate":
             d[k] = rows[output] @ columns
     return d
+
+
+def truncate(system, modes, static_correction=False):
+    """The plant of the first `modes` flexible modes of a modal plant, its rigid-body modes kept.
+
+    Mode by mode: the blocks are those of `system`, so a family of truncated
+    plants costs one modal solution.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A continuous plant in the modal form of `plant` (rigid-body blocks first).
+    modes : int
+        Flexible modes kept, 0 .. those of `system`.
+    static_correction : bool
+        False: D = 0.  True: D = the D of `system` (its own static
+        correction, if any) plus the quasi-static contribution
+        c_j b_j^T / w_j^2 of each dropped block (c_j its position gains).
+
+    Returns
+    -------
+    control.StateSpace
+        With the signal names of `system`.
+    """
+    check_modal_plant(system, "system")
+    omega, _ = modal_parameters(system)
+    rigid = int(np.count_nonzero(omega == 0))
+    if np.any(omega[:rigid] != 0):
+        raise ValueError("system: the rigid-body blocks (w = 0) must come first")
+    flexible = omega.size - rigid
+    modes = count_at_least("modes", modes, 0, f"flexible modes kept, at most the {flexible} of system",
+                           maximum=flexible)
+    if not isinstance(static_correction, (bool, np.bool_)):
+        raise ValueError(f"static_correction must be True or False, got {static_correction!r}")
+    keep = 2 * (rigid + modes)
+    a, b, c = (np.asarray(m, float) for m in (system.A, system.B, system.C))
+    d = np.zeros_like(np.asarray(system.D, float))
+    if static_correction:
+        # a rate output reads velocities only: its position gains, and so its static part, are zero
+        d = np.asarray(system.D, float) + (c[:, keep::2] / omega[rigid + modes:]**2) @ b[keep + 1::2]
+    return control.ss(a[:keep, :keep], b[:keep], c[:, :keep], d, inputs=list(system.input_labels),
+                      outputs=list(system.output_labels), states=list(system.state_labels[:keep]),
+                      name=system.name)
 
 
 def check_modal_plant(system, name="system"):

@@ -273,7 +273,8 @@ class Satellite:
         the general schema and gives a
         `statespace.general_satellite.GeneralSatellite`; one with ``booms``
         is the paper's schema and gives a `Satellite`; both keys in one
-        document raise `ValueError`.
+        document raise `ValueError`, and so does a ``thruster`` key
+        (``[[thruster]]`` tables) in the paper's schema.
         """
         def fail(message):
             raise ValueError(f"{source}: {message}")
@@ -321,6 +322,11 @@ class Satellite:
                 return number(mapping, mass_key, where, True, system.mass)
             return number(mapping, weight_key, where, True, system.force) / system.standard_gravity
 
+        if "thruster" in document:
+            fail("[[thruster]] tables belong to the general schema ([[boom]] tables; "
+                 "GeneralSatellite.from_satellite converts the paper's satellite to it): the paper's schema "
+                 "([body] with radius, [booms]) has no thrusters, its plant's single 'thruster' input acts at "
+                 "the root of boom 1")
         check_keys(document, {"name", "units", "body", "booms"}, "")
         units = document.get("units")
         if units is None:

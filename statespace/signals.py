@@ -5,7 +5,7 @@ the result files.  Units are given per unit system; FMU variables are SI.
 """
 
 __all__ = ["INPUTS", "OUTPUTS", "signal_unit", "signal_description", "FMI_BASE_UNITS", "fmi_unit",
-           "SATELLITE_QUANTITIES"]
+           "SATELLITE_QUANTITIES", "unit_of_kind"]
 
 #: name -> (kind, description); kind selects the unit.
 INPUTS = {
@@ -58,6 +58,11 @@ SATELLITE_QUANTITIES = (
     ("boom_bending_stiffness", "N.m2", "bending stiffness EI of each boom"),
     ("tip_mass", "kg", "point mass at each boom tip"),
 )
+
+
+def unit_of_kind(kind, units="SI"):
+    """The unit of a signal kind ("moment", "force", "angle", "angular_rate", "length") in `units`."""
+    return _UNITS[units][kind]
 
 
 def fmi_unit(name):

@@ -192,7 +192,7 @@ def satellites(draw):
         parameters = dict(root=_vector(draw, 0.8), direction=direction, lateral=lateral,
                           length=draw(st.floats(2.0, 8.0)), mass_per_length=draw(st.floats(0.05, 0.3)),
                           bending_stiffness=[draw(st.floats(100.0, 1000.0)), draw(st.floats(100.0, 1000.0))],
-                          name=f"boom {k}")
+                          name=f"boom_{k}")
         tip = draw(st.booleans())
         if tip:
             parameters.update(tip_mass=draw(st.floats(0.1, 1.5)),

@@ -147,10 +147,10 @@ def _general_satellite():
              polar_inertia_per_length=0.02, tip_mass=0.2, tip_inertia=tip_inertia, name="a"),
         Boom(root=np.array([-0.4, 0.1, 0.0]), axes=_rotation((1.1, -0.2, 2.0)).T, length=1.3,
              mass_per_length=0.5, bending_stiffness=(5.0, 2.0), tip_mass=0.1,
-             tip_inertia=np.diag([0.01, 0.02, 0.02]), name="b (torsionally rigid)"),
+             tip_inertia=np.diag([0.01, 0.02, 0.02]), name="b_torsionally_rigid"),
         Boom(root=np.array([0.0, 0.0, -0.5]), axes=_rotation((-0.5, 0.4, 0.9)).T, length=1.7,
              mass_per_length=0.4, bending_stiffness=(4.0, 4.5), torsional_stiffness=0.8,
-             tip_mass=0.05, tip_inertia=np.diag([0.03, 0.015, 0.02]), name="c (torsion spring)"),
+             tip_mass=0.05, tip_inertia=np.diag([0.03, 0.015, 0.02]), name="c_torsion_spring"),
     )
     return Sat(Body(3.0, np.array([[2.0, 0.1, 0.0], [0.1, 1.5, -0.2], [0.0, -0.2, 2.5]])), booms)
 

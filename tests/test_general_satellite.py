@@ -130,9 +130,10 @@ def test_the_paper_satellite_as_two_booms_keeps_its_totals():
     np.testing.assert_array_equal(sat.booms[1].root, [-2.0, 0.0, 0.0])
     np.testing.assert_array_equal(sat.booms[1].direction, [-1.0, 0.0, 0.0])
     assert GeneralSatellite.from_satellite(paper, axial_inertia=10.0).body.inertia[0, 0] == 10.0
-    # the example file is the same satellite, and the paper file is read as the paper schema
-    assert GeneralSatellite.from_toml(EXAMPLES / "ats_d_general.toml") == sat
-    assert Satellite.from_toml(EXAMPLES / "ats_d_general.toml") == sat
+    # the example file is the same satellite (with thrusters, which the paper has not), and the paper
+    # file is read as the paper schema
+    assert replace_boom(GeneralSatellite.from_toml(EXAMPLES / "ats_d_general.toml"), thrusters=()) == sat
+    assert replace_boom(Satellite.from_toml(EXAMPLES / "ats_d_general.toml"), thrusters=()) == sat
     with pytest.raises(ValueError, match="triangle inequality"):
         GeneralSatellite.from_satellite(paper, axial_inertia=200.0)            # > 2 Is
     zero_body = Satellite.from_si(body_mass=1.0, body_inertia=0.0, body_radius=1.0, boom_length=2.0,

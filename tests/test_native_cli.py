@@ -162,11 +162,11 @@ if Path("/proc/self").is_dir():
 if hasattr(os, "geteuid") and os.geteuid() != 0:      # root writes anywhere
     NATIVE_CASES.append(("out-read-only", ["--out", "{tmp}/read_only/out"], ["--out", "cannot write there"]))
 
-# without --native: the same checks of --out and --cc, and the native options are refused
+# without --native: the same checks of --out, --cc, --satellite, --modes; the native-only options are refused
 PYTHONFMU_CASES = [
-    ("native-option-without-native", ["--modes", "4"], ["--modes applies only with --native"]),
+    ("modes-0-without-native", ["--modes", "0"], ["--modes must be an integer in [1, 2000]"]),
     ("station-without-native", st("mid"), ["--station applies only with --native"]),
-    ("satellite-without-native", ["--satellite", "{tmp}/good.toml"], ["--satellite applies only with --native"]),
+    ("satellite-missing-without-native", ["--satellite", "{tmp}/no_such.toml"], ["--satellite", "no such file"]),
     ("cc-missing", ["--cc", "{tmp}/no_such_cc"], ["--cc", "no such C compiler"]),
     ("out-is-a-file", ["--out", "{tmp}/existing/keep.txt"], ["--out", "exists and is not a folder"]),
     ("out-under-a-file", ["--out", "{tmp}/existing/keep.txt/sub"], ["--out", "is not a folder"]),

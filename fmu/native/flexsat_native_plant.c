@@ -1,8 +1,9 @@
 /*
  * flexsat native plant FMU: FMI 2.0 Model Exchange and Co-Simulation in C.
  *
- * The truncated modal model of a double-beam satellite (statespace.plant):
- * states in pairs (q_j, dq_j), one 2x2 block per mode,
+ * The truncated modal model of a satellite with flexible booms (statespace.plant: the
+ * paper's double-beam satellite, or a general one's three-axis plant): states in pairs
+ * (q_j, dq_j), one 2x2 block per mode,
  *
  *     d/dt [q_j, dq_j] = [[0, 1], [-w_j^2, -2 zeta w_j]] [q_j, dq_j] + [0, b_j . u],
  *

@@ -1,32 +1,53 @@
-"""The flexsat plant FMU: the truncated modal model of a double-beam satellite, stepped exactly.
+"""The flexsat plant FMU: the truncated modal model of a satellite with flexible booms, stepped exactly.
 
-FMI 2.0 co-simulation slave (pythonfmu).  Parameters are the satellite's
-physical quantities in SI (defaults: ATS-D, ``Satellite.ats_d().to_si()``),
-the number of flexible modes ``n_modes`` (default 10) and their viscous
-damping ratio ``zeta`` (default 1e-3).  Inputs ``torque`` (N m), ``force``
-(N), ``thruster`` (N); outputs ``attitude`` (rad), ``rate`` (rad/s),
-``translation`` (m), ``tip_deflection_1``/``_2`` (m), ``root_moment_1``/``_2``
-(N m), see `statespace.signals`.
+FMI 2.0 co-simulation slave (pythonfmu), built for one satellite (see
+`fmu.build.configure_plant`), read at import from the configuration file
+``flexsat_plant_satellite.json`` beside this module in the FMU's
+resources (none: ATS-D, ``n_modes`` 10, ``zeta`` 1e-3):
+
+- the paper's double-beam satellite (`statespace.Satellite`): its physical
+  quantities in SI are parameters (start values: the file's, default
+  ATS-D, ``Satellite.ats_d().to_si()``); inputs ``torque`` (N m),
+  ``force`` (N), ``thruster`` (N); outputs ``attitude`` (rad), ``rate``
+  (rad/s), ``translation`` (m), ``tip_deflection_1``/``_2`` (m),
+  ``root_moment_1``/``_2`` (N m), see `statespace.signals`;
+- a general satellite (`statespace.GeneralSatellite`, any booms in 3-D):
+  its SI description is the file's; no satellite quantity is a parameter;
+  inputs and outputs are the three-axis plant's
+  (`statespace.general_plant.general_signals`: ``torque_x/_y/_z``,
+  ``force_x/_y/_z``, one per thruster; ``attitude_x/_y/_z``,
+  ``rate_x/_y/_z``, ``translation_x/_y/_z``, per boom
+  ``<boom>_tip_deflection_1/_2``, ``<boom>_root_moment_1/_2`` and
+  ``<boom>_root_torque`` where it twists), one scalar variable each, SI.
+
+Both have the parameters ``n_modes`` (flexible modes kept, in frequency
+order) and ``zeta`` (their viscous damping ratio).
 
 The plant is built in ``exit_initialization_mode`` with `statespace.plant`
-(invalid parameters: an fmi2Error naming the parameter).  ``do_step`` is the
-exact zero-order-hold update of `statespace.discretization.zoh_blocks` (the
-blocks of `statespace.discretize`), mode by mode, for inputs held over the
-step, cached per step size, so one large communication step equals many
-small ones.  The outputs are C x (D = 0: no direct feed-through), computed
-after each step; the state starts at rest, so the outputs read 0 in
+(invalid parameters: an fmi2Error naming the parameter; a general plant's
+modes are kept for the last two parameter sets, shared by the instances).
+``do_step`` is the exact zero-order-hold update of
+`statespace.discretization.zoh_blocks` (the blocks of
+`statespace.discretize`), mode by mode, for inputs held over the step,
+cached per step size, so one large communication step equals many small
+ones.  The outputs are C x (D = 0: no direct feed-through), computed after
+each step; the state starts at rest, so the outputs read 0 in
 initialization mode.  The FMU state (get/set/serialize) holds the modal
 state x, the time, the inputs, the parameters and the phase.
 
 A step whose exact update is not finite is refused with fmi2Error (nothing
 changes): a step size so large that e^{A h} or its input integral
 overflows (the rigid-body terms grow as h^2), or inputs so large that the
-state overflows.  `n_modes` is at most `statespace.limits.MAX_MODES`.
+state overflows.  `n_modes` is at most `statespace.limits.MAX_MODES` (a
+general satellite: also within the exact solver's bound, `MAX_N_MODES`).
 """
 
 import importlib
+import json
 import sys
+import threading
 from collections import OrderedDict
+from pathlib import Path
 
 import numpy as np
 from pythonfmu import Fmi2Slave
@@ -45,42 +66,113 @@ signals = _bundled("statespace.signals")
 limits = _bundled("statespace.limits")
 discretization = _bundled("statespace.discretization")
 plant_module = _bundled("statespace.plant")
+general_plant = _bundled("statespace.general_plant")
 Variable = support.Variable
 
 MODEL = "FlexsatPlant"
-MAX_MODES = limits.MAX_MODES    # flexible modes the FMU accepts (the project's bound on a plant)
 CACHE_SIZE = 16          # step sizes whose exact update is kept
+PLANT_CACHE_SIZE = 2     # general plants (their modes) kept for new instances
 
-_ATS_D = statespace.Satellite.ats_d().to_si()
-SATELLITE_PARAMETERS = signals.SATELLITE_QUANTITIES
-INPUT_NAMES = tuple(signals.INPUTS)
-OUTPUT_NAMES = tuple(signals.OUTPUTS)
+#: the configuration file `fmu.build` writes into the resources (PLANT_RESOURCE there)
+CONFIGURATION_FILE = "flexsat_plant_satellite.json"
+CONFIGURATION_FORMAT, CONFIGURATION_VERSION = "flexsat-plant-satellite", 1
+
+
+def _configuration():
+    """The configuration file beside this module as a dict, or None (the default ATS-D plant FMU)."""
+    path = Path(__file__).with_name(CONFIGURATION_FILE)
+    if not path.is_file():
+        return None
+    document = json.loads(path.read_text(encoding="utf-8"))
+    if document.get("format") != CONFIGURATION_FORMAT or document.get("version") != CONFIGURATION_VERSION:
+        raise ValueError(f"resources/{CONFIGURATION_FILE} is not a {CONFIGURATION_FORMAT} file of version "
+                         f"{CONFIGURATION_VERSION}")
+    return document
+
+
+_CONFIGURATION = _configuration() or {"schema": "paper", "satellite": None, "n_modes": 10, "zeta": 1e-3}
+DEFAULT_MODES = int(_CONFIGURATION["n_modes"])
+DEFAULT_ZETA = float(_CONFIGURATION["zeta"])
+
+if _CONFIGURATION["schema"] == "general":
+    #: the general satellite (SI) whose plant this FMU steps; None: the paper's satellite of the parameters
+    GENERAL_SATELLITE = statespace.GeneralSatellite.from_mapping(_CONFIGURATION["satellite"],
+                                                                 source=f"resources/{CONFIGURATION_FILE}")
+    SATELLITE = GENERAL_SATELLITE
+    SATELLITE_PARAMETERS = ()
+    # the exact solver's bound (general_plant's helper; without it the plant refuses a count past it)
+    _most = getattr(general_plant, "_most_modes", None)
+    MAX_N_MODES = limits.MAX_MODES if _most is None else min(limits.MAX_MODES, _most(GENERAL_SATELLITE))
+    _inputs, _outputs = general_plant.general_signals(GENERAL_SATELLITE)
+    INPUTS = {name: (signals.unit_of_kind(kind, "SI").replace(" ", "."), text)
+              for name, (kind, text) in _inputs.items()}
+    OUTPUTS = {name: (signals.unit_of_kind(kind, "SI").replace(" ", "."), text)
+               for name, (kind, text) in _outputs.items()}
+    _booms = len(GENERAL_SATELLITE.booms)
+    DESCRIPTION = (f"Truncated three-axis modal model of the satellite {GENERAL_SATELLITE.name!r} (a rigid body "
+                   f"with {_booms} flexible boom{'s' if _booms != 1 else ''} in 3-D, described in "
+                   f"resources/{CONFIGURATION_FILE}), exact zero-order-hold steps")
+    _DEFAULTS_FROM = None
+else:
+    GENERAL_SATELLITE = None
+    SATELLITE = (statespace.Satellite(**_CONFIGURATION["satellite"]) if _CONFIGURATION["satellite"] is not None
+                 else statespace.Satellite.ats_d().to_si())
+    SATELLITE_PARAMETERS = signals.SATELLITE_QUANTITIES
+    MAX_N_MODES = limits.MAX_MODES
+    INPUTS = {name: (signals.fmi_unit(name), signals.signal_description(name)) for name in signals.INPUTS}
+    OUTPUTS = {name: (signals.fmi_unit(name), signals.signal_description(name)) for name in signals.OUTPUTS}
+    DESCRIPTION = "Truncated modal model of a satellite with two flexible booms, exact zero-order-hold steps"
+    _DEFAULTS_FROM = "ATS-D" if _CONFIGURATION["satellite"] is None else repr(SATELLITE.name)
+
+MAX_MODES = MAX_N_MODES          # flexible modes the FMU accepts (the project's bound on a plant)
+INPUT_NAMES = tuple(INPUTS)
+OUTPUT_NAMES = tuple(OUTPUTS)
 
 VARIABLES = (
-    *(Variable(name, "parameter", f"{text} ({unit.replace('.', ' ')}; default ATS-D)", unit=unit,
-               start=getattr(_ATS_D, name), minimum=0.0)
+    *(Variable(name, "parameter", f"{text} ({unit.replace('.', ' ')}; default {_DEFAULTS_FROM})", unit=unit,
+               start=getattr(SATELLITE, name), minimum=0.0)
       for name, unit, text in SATELLITE_PARAMETERS),
     Variable("n_modes", "parameter", "number of flexible modes kept, in frequency order (1 .. "
-             f"{MAX_MODES})", kind="Integer", start=10, minimum=1, maximum=MAX_MODES),
+             f"{MAX_N_MODES})", kind="Integer", start=DEFAULT_MODES, minimum=1, maximum=MAX_N_MODES),
     Variable("zeta", "parameter", "viscous damping ratio of every flexible mode, in [0, 1)", unit="1",
-             start=1e-3, minimum=0.0),
-    *(Variable(name, "input", signals.signal_description(name) + " (held over each step)",
-               unit=signals.fmi_unit(name), start=0.0)
-      for name in INPUT_NAMES),
-    *(Variable(name, "output", signals.signal_description(name),
-               unit=signals.fmi_unit(name))
-      for name in OUTPUT_NAMES),
+             start=DEFAULT_ZETA, minimum=0.0),
+    *(Variable(name, "input", f"{text} (held over each step)", unit=unit, start=0.0)
+      for name, (unit, text) in INPUTS.items()),
+    *(Variable(name, "output", text, unit=unit) for name, (unit, text) in OUTPUTS.items()),
 )
 PARAMETER_NAMES = tuple(v.name for v in VARIABLES if v.causality == "parameter")
+
+_PLANTS = OrderedDict()          # (n_modes, zeta) -> the general plant
+_PLANTS_LOCK = threading.Lock()
+
+
+def _general(n_modes, zeta):
+    """The plant of GENERAL_SATELLITE (shared by the instances: it is only read)."""
+    key = (n_modes, zeta)
+    with _PLANTS_LOCK:
+        found = _PLANTS.get(key)
+        if found is not None:
+            _PLANTS.move_to_end(key)
+            return found
+    found = statespace.plant(GENERAL_SATELLITE, modes=n_modes, zeta=zeta)
+    with _PLANTS_LOCK:
+        _PLANTS[key] = found
+        while len(_PLANTS) > PLANT_CACHE_SIZE:
+            _PLANTS.popitem(last=False)
+    return found
 
 
 def build_plant(values):
     """The continuous plant (`control.StateSpace`) for parameter `values`; ValueError names a bad one."""
     n_modes = values["n_modes"]
-    if isinstance(n_modes, bool) or int(n_modes) != n_modes or not 1 <= n_modes <= MAX_MODES:
-        raise ValueError(f"n_modes = {n_modes!r} is out of range: accepted range is 1 .. {MAX_MODES} "
-                         f"flexible modes (an integer)")
+    if isinstance(n_modes, bool) or int(n_modes) != n_modes or not 1 <= n_modes <= MAX_N_MODES:
+        bound = "" if MAX_N_MODES == limits.MAX_MODES else \
+            f"; this satellite's exact solver takes at most {MAX_N_MODES}"
+        raise ValueError(f"n_modes = {n_modes!r} is out of range: accepted range is 1 .. {MAX_N_MODES} "
+                         f"flexible modes (an integer{bound})")
     zeta = support.finite("zeta", values["zeta"], "1", low=0.0, high=1.0)
+    if GENERAL_SATELLITE is not None:
+        return _general(int(n_modes), zeta)
     satellite = statespace.Satellite(units="SI", name="FMU satellite",
                                      **{name: float(values[name]) for name, _, _ in SATELLITE_PARAMETERS})
     return statespace.plant(satellite, modes=int(n_modes), zeta=zeta)
@@ -89,7 +181,7 @@ def build_plant(values):
 @support.standard_slave(MODEL)
 class FlexsatPlant(Fmi2Slave):
     author = "flexsat"
-    description = "Truncated modal model of a satellite with two flexible booms, exact zero-order-hold steps"
+    description = DESCRIPTION
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

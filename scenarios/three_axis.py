@@ -1,0 +1,360 @@
+"""Three-axis attitude control of any satellite: modes, Bode with cross-axis coupling, PD design, a slew on thrusters.
+
+    python scenarios/three_axis.py [--satellite FILE.toml] [--out DIR] [--modes N] [--zeta Z]
+        [--bandwidth W] [--slew X,Y,Z] [--seconds T] [--computation-delay] [--show]
+
+For a satellite of either schema (default: examples/science_satellite.toml):
+
+1. its first N exact flexible modes;
+2. the Bode magnitude of torque -> attitude on all nine axis pairs (the
+   off-diagonal ones are the cross-axis coupling of the booms and of a
+   non-principal inertia), on a grid holding every modal frequency;
+3. a PD controller per axis, designed for the rigid inertia that axis
+   sees (1 / (J^-1)_ii about the centre of mass), with every crossover and
+   margin of each axis' loop, and the stability of the three loops closed
+   together on the flexible plant;
+4. a slew to the commanded rotation vector flown on the satellite's own
+   thrusters: the discrete controller (Tustin; with --computation-delay one
+   more sample of delay, checked against each axis' delay margin), thruster selection (minimum-effort non-negative forces for the
+   commanded torque), one pulse-width pulse-frequency modulator and on-off
+   thruster per jet, the plant stepped exactly (zero-order hold).
+
+Writes bode_torque_attitude.png, loops.png, slew.png and results.json to
+--out (default out/three_axis), replacing those of the previous run only
+when the run succeeds.
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, count, open_figures, output_folder, real,
+                    real_list, save_figure, scenario_main, write_results)
+from controllers.attitude import pd_controller
+from controllers.closed_loop import ClosedLoop
+from controllers.three_axis import ThreeAxisController, discrete_three_axis, three_axis_pd
+from controllers.thruster_selection import ThrusterSelection, thruster_chain
+from statespace.frequency_response import evaluate, frequency_grid
+from statespace.limits import MAX_MODES, MAX_SIMULATION_STEPS
+from statespace.loop_analysis import analyze_loop
+from statespace.plant import plant
+
+AXES = ("x", "y", "z")
+DT = 0.1                                   # s, controller sample time and plant step
+NYQUIST = math.pi / DT
+DAMPING = 0.7
+#: second-order roll-off at this multiple of the bandwidth (None: none); at 3 it costs the rigid loop
+#: most of its phase margin for a first mode 10 bandwidths up, so the flexible modes are left
+#: phase-stabilized by the collocated PD
+ROLLOFF = None
+DERIVATIVE_FILTER = 10.0
+PWPF = dict(gain=4.5, time_constant_s=1.0, on_threshold=0.45, hysteresis=0.36)
+MIN_ON_TIME_S = 0.02
+DEFAULT_SATELLITE = Path(__file__).resolve().parents[1] / "examples" / "science_satellite.toml"
+OWNED = ("bode_torque_attitude.png", "loops.png", "slew.png", "results.json")
+
+
+def general_satellite_file(text):
+    """Option type: a satellite file of either schema, as a `GeneralSatellite` with thrusters."""
+    import argparse
+    from common import one_line
+    from statespace import GeneralSatellite, Satellite
+    try:
+        satellite = Satellite.from_toml(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(one_line(error)) from None
+    if not isinstance(satellite, GeneralSatellite):
+        raise argparse.ArgumentTypeError(
+            f"{text}: a satellite of the paper's schema has no thrusters; write it with [[boom]] and "
+            f"[[thruster]] tables (examples/ats_d_general.toml is ATS-D so written)")
+    if not satellite.thrusters:
+        raise argparse.ArgumentTypeError(f"{text}: the satellite has no [[thruster]] tables to fly the slew on")
+    return satellite
+
+
+def axis_inertias(satellite):
+    """The rigid inertia each body axis sees about the centre of mass: 1 / (J^-1)_ii, shape (3,)."""
+    return 1.0 / np.diag(np.linalg.inv(np.asarray(satellite.inertia_about_centre_of_mass, float)))
+
+
+def _decoupled(system):
+    """`system` without the modal blocks that its inputs do not drive or its outputs do not see."""
+    import control
+    b, c = np.asarray(system.B, float), np.asarray(system.C, float)
+    driven = np.abs(b[1::2]).max(axis=1) > 0
+    seen = (np.abs(c[:, 0::2]) + np.abs(c[:, 1::2])).max(axis=0) > 0
+    keep = np.repeat(driven & seen, 2)
+    return control.ss(system.A[np.ix_(keep, keep)], b[keep], c[:, keep], system.D)
+
+
+def design(g, satellite, bandwidth, band):
+    """Per-axis PD (continuous), each axis' loop analysis, and the three loops closed together."""
+    import control
+    inertia = axis_inertias(satellite)
+    axes = {}
+    for i, a in enumerate(AXES):
+        controller = pd_controller(float(inertia[i]), bandwidth, DAMPING, derivative_filter=DERIVATIVE_FILTER,
+                                   rolloff_rad_s=None if ROLLOFF is None else ROLLOFF * bandwidth)
+        analysis = analyze_loop(g, controller, output=f"attitude_{a}", input=f"torque_{a}", band=band)
+        axes[a] = (controller, analysis)
+    # all three loops closed on the flexible plant (u = -K y); decoupled blocks would stay at their poles
+    pair = _decoupled(g[[f"attitude_{a}" for a in AXES], [f"torque_{a}" for a in AXES]])
+    mimo = control.append(*(control.ss(axes[a][0]) for a in AXES))
+    closed = control.feedback(pair, mimo)
+    poles = np.linalg.eigvals(np.asarray(control.ss(closed).A, float))
+    return inertia, axes, bool(np.all(poles.real < 0)), float(poles.real.max())
+
+
+def dead_band(selection, inertia, bandwidth):
+    """The attitude error (rad, per axis) below which no thruster fires: the modulators' dead band.
+
+    A modulator fires once its normalized command reaches U_on / K_m; the
+    selection is positively homogeneous, so along axis i the torque that
+    first gets there is (U_on / K_m) / max_k (f_k(e_i) / thrust_k), and the
+    PD's proportional gain J_i w^2 turns it into an attitude error.
+    """
+    threshold = PWPF["on_threshold"] / PWPF["gain"]
+    errors = []
+    for i in range(3):
+        unit = np.eye(3)[i]
+        most = max(float(np.max(selection.select(sign * unit).forces / selection.thrust)) for sign in (1, -1))
+        errors.append(threshold / most / (inertia[i] * bandwidth**2))
+    return np.array(errors)
+
+
+def fly(g, satellite, inertia, bandwidth, slew, steps, delay=False):
+    """The slew on thrusters: the recorded run and its summary."""
+    continuous = three_axis_pd(inertia, bandwidth, DAMPING, derivative_filter=DERIVATIVE_FILTER,
+                               rolloff_rad_s=None if ROLLOFF is None else ROLLOFF * bandwidth, gains="per_axis")
+    controller = discrete_three_axis(continuous, DT, delay=delay)
+    thrusters = satellite.thrusters
+    selection = ThrusterSelection([t.point(satellite) for t in thrusters], [t.direction for t in thrusters],
+                                  [t.thrust for t in thrusters], names=[t.name for t in thrusters],
+                                  centre=satellite.centre_of_mass)
+    chain = thruster_chain(selection, **PWPF, min_on_time_s=MIN_ON_TIME_S, sample_time_s=DT)
+    blocks = [ThreeAxisController(controller, reference=lambda t: slew)] + chain
+    booms = [b.name for b in satellite.booms]
+    record = ([f"attitude_{a}" for a in AXES] + [f"rate_{a}" for a in AXES]
+              + [f"torque_command_{a}" for a in AXES] + [f"side_force_{a}" for a in AXES]
+              + [f"{b}_root_moment_{i}" for b in booms for i in (1, 2)]
+              + [f"{t.name}_firing" for t in thrusters])
+    result = ClosedLoop(g, DT, blocks, record=record).run(steps)
+    attitude = np.column_stack([result[f"attitude_{a}"] for a in AXES])
+    error = attitude - slew
+    # settled: within 10 % of the commanded rotation, or twice the modulators' dead band
+    band = max(0.1 * float(np.linalg.norm(slew)), 2 * float(np.linalg.norm(dead_band(selection, inertia, bandwidth))))
+    outside = np.flatnonzero(np.linalg.norm(error, axis=1) > band)
+    settling = 0.0 if outside.size == 0 else (math.inf if outside[-1] == steps - 1 else
+                                              float(result.time[outside[-1] + 1]))
+    on_off = [block for block in chain if hasattr(block, "impulse")]
+    summary = {
+        "commanded_rotation_rad": list(slew),
+        "duration_s": steps * DT,
+        "final_error_rad": float(np.linalg.norm(error[-1])),
+        "peak_overshoot_rad": [float(np.max(np.abs(error[:, i]) * (np.sign(error[:, i]) == np.sign(-slew[i]))
+                                            if slew[i] else np.max(np.abs(error[:, i])))) for i in range(3)],
+        "settling_time_s": settling,
+        "settling_band_rad": band,
+        "dead_band_rad": dead_band(selection, inertia, bandwidth).tolist(),
+        "peak_root_moment": {b: float(max(np.max(np.abs(result[f"{b}_root_moment_{i}"])) for i in (1, 2)))
+                             for b in booms},
+        "peak_side_force": float(np.max(np.linalg.norm(np.column_stack([result[f"side_force_{a}"] for a in AXES]),
+                                                       axis=1))),
+        "impulse": {t.name: block.impulse for t, block in zip(thrusters, on_off)},
+        "total_impulse": float(sum(block.impulse for block in on_off)),
+        "firings": {t.name: block.firings for t, block in zip(thrusters, on_off)},
+    }
+    return result, summary
+
+
+def plot_bode(path, g, band, title, units):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    pair = g[[f"attitude_{a}" for a in AXES], [f"torque_{a}" for a in AXES]]
+    omega = frequency_grid(pair, band, points=1500)
+    response = np.abs(evaluate(pair, omega))
+    fig, axes = plt.subplots(3, 3, figsize=(10, 8), sharex=True, sharey=True)
+    for i in range(3):
+        for j in range(3):
+            ax = axes[i, j]
+            ax.loglog(omega, response[i, j], lw=0.8 if i == j else 0.6, color="C0" if i == j else "C1")
+            ax.grid(True, which="both", lw=0.3)
+            ax.set_title(f"torque_{AXES[j]} -> attitude_{AXES[i]}", fontsize=8)
+            if j == 0:
+                ax.set_ylabel(f"rad / ({units.moment})", fontsize=8)
+            if i == 2:
+                ax.set_xlabel("frequency (rad/s)", fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    save_figure(fig, path)
+
+
+def plot_loops(path, axes_design, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 3, figsize=(11, 6), sharex=True)
+    for k, a in enumerate(AXES):
+        analysis = axes_design[a][1]
+        w, loop = analysis.omega, analysis.loop
+        axes[0, k].loglog(w, np.abs(loop), lw=0.8, label="|L|")
+        axes[0, k].loglog(w, 1 / np.abs(1 + loop), lw=0.6, label="|S|")
+        axes[0, k].axhline(1.0, color="k", lw=0.5)
+        for c in analysis.gain_crossovers:
+            axes[0, k].plot(c.omega_rad_s, 1.0, "ro", ms=3)
+        axes[1, k].semilogx(w, np.degrees(np.unwrap(np.angle(loop))), lw=0.8)
+        axes[0, k].set_title(f"axis {a}: PM {analysis.phase_margin_deg:.1f} deg, "
+                             f"GM {analysis.gain_margin_db:.1f} dB", fontsize=8)
+        axes[1, k].set_xlabel("frequency (rad/s)")
+        for ax in axes[:, k]:
+            ax.grid(True, which="both", lw=0.3)
+    axes[0, 0].set_ylabel("magnitude")
+    axes[1, 0].set_ylabel("phase of L (deg)")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    save_figure(fig, path)
+
+
+def plot_slew(path, result, satellite, slew, title):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    units = satellite.unit_system
+    t = result.time
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    for i, a in enumerate(AXES):
+        axes[0].plot(t, result[f"attitude_{a}"], lw=0.8, color=f"C{i}", label=f"attitude_{a}")
+        axes[0].axhline(slew[i], color=f"C{i}", lw=0.5, ls="--")
+        axes[1].plot(t, result[f"rate_{a}"], lw=0.8, color=f"C{i}", label=f"rate_{a}")
+    for boom in satellite.booms:
+        moment = np.hypot(result[f"{boom.name}_root_moment_1"], result[f"{boom.name}_root_moment_2"])
+        axes[2].plot(t, moment, lw=0.6, label=boom.name)
+    for k, thruster in enumerate(satellite.thrusters):
+        firing = result[f"{thruster.name}_firing"]
+        on = t[firing > 0]
+        axes[3].plot(on, np.full(on.size, k), "|", ms=4, color="k")
+    axes[3].set_yticks(range(len(satellite.thrusters)))
+    axes[3].set_yticklabels([th.name for th in satellite.thrusters], fontsize=6)
+    axes[0].set_ylabel("attitude (rad)")
+    axes[1].set_ylabel("rate (rad/s)")
+    axes[2].set_ylabel(f"|root moment| ({units.moment})")
+    axes[3].set_ylabel("firing")
+    axes[3].set_xlabel("time (s)")
+    for ax in axes[:3]:
+        ax.legend(fontsize=7)
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+    fig.suptitle(title, fontsize=9)
+    save_figure(fig, path)
+
+
+def parse_arguments(argv):
+    """The options, each checked against its accepted range before any work."""
+    parser = OneLineParser(description=__doc__.split("\n\n")[0], epilog=RUN_EPILOG)
+    parser.add_argument("--satellite", metavar="FILE.toml", type=general_satellite_file,
+                        default=None, help=f"satellite with [[boom]] and [[thruster]] tables "
+                                           f"(default: examples/{DEFAULT_SATELLITE.name})")
+    parser.add_argument("--out", type=output_folder, default="out/three_axis", help=OUTPUT_HELP)
+    parser.add_argument("--modes", type=count(1, MAX_MODES), default=12,
+                        help=f"flexible modes in the plant, 1 to {MAX_MODES} (default: %(default)s)")
+    parser.add_argument("--zeta", type=real(0, 1, low_open=True, high_open=True), default=1e-3,
+                        help="modal damping ratio, in (0, 1) (default: %(default)s)")
+    parser.add_argument("--bandwidth", type=real(0, NYQUIST / 10, low_open=True, unit="rad/s"), default=None,
+                        help=f"rigid-body closed-loop bandwidth of each axis, rad/s, in (0, {NYQUIST / 10:.3g}] "
+                             "(a tenth of the controller's Nyquist frequency); default a tenth of the first "
+                             "flexible mode")
+    parser.add_argument("--slew", type=real_list(-0.5, 0.5, most=3), default=[0.1, -0.05, 0.08],
+                        help="commanded rotation vector, rad, three comma-separated components in [-0.5, 0.5] "
+                             "(default: 0.1,-0.05,0.08)")
+    parser.add_argument("--seconds", type=real(DT, MAX_SIMULATION_STEPS * DT, unit="s"), default=None,
+                        help=f"simulated time of the slew, s, in [{DT:g}, {MAX_SIMULATION_STEPS * DT:g}] "
+                             "(default: 30 / bandwidth)")
+    parser.add_argument("--computation-delay", action="store_true",
+                        help=f"hold each torque command one more step ({DT:g} s of computation delay)")
+    parser.add_argument("--show", action="store_true", help="open the figures when done")
+    args = parser.parse_args(argv)
+    if len(args.slew) != 3:
+        parser.error(f"argument --slew: must be three comma-separated components, got {len(args.slew)}")
+    if args.satellite is None:
+        args.satellite = general_satellite_file(str(DEFAULT_SATELLITE))
+    return args
+
+
+@scenario_main
+def main(argv=None):
+    from statespace import natural_modes
+    args = parse_arguments(argv)
+    sat = args.satellite
+    modes = natural_modes(sat, args.modes)
+    first = float(modes.omega_rad_s[0])
+    bandwidth = args.bandwidth if args.bandwidth is not None else min(0.1 * first, NYQUIST / 10)
+    seconds = args.seconds if args.seconds is not None else 30.0 / bandwidth
+    steps = max(1, min(MAX_SIMULATION_STEPS, int(round(seconds / DT))))
+    slew = np.array(args.slew, float)
+    g = plant(sat, modes=args.modes, zeta=args.zeta)
+    band = (0.1 * bandwidth, 1.5 * float(modes.omega_rad_s[-1]))
+    inertia, axes_design, stable, slowest = design(g, sat, bandwidth, band)
+    result, summary = fly(g, sat, inertia, bandwidth, slew, steps, delay=args.computation_delay)
+    # the sampled loop lags the continuous design by half a step (zero-order hold), one more with the delay
+    lag = DT * (1.5 if args.computation_delay else 0.5)
+    with OutputFolder(args.out, OWNED) as out:
+        figures = [out / "bode_torque_attitude.png", out / "loops.png", out / "slew.png"]
+        plot_bode(figures[0], g, band, f"{sat.name}: torque -> attitude, {args.modes} modes, zeta {args.zeta:g}",
+                  sat.unit_system)
+        plot_loops(figures[1], axes_design, f"{sat.name}: PD per axis, {bandwidth:.3g} rad/s on the rigid inertia")
+        plot_slew(figures[2], result, sat, slew, f"{sat.name}: slew to {np.round(slew, 4).tolist()} rad on "
+                                                 f"{len(sat.thrusters)} thrusters (PWPF), {args.modes} modes")
+        write_results(out / "results.json", {
+            "satellite": {"name": sat.name, "units": sat.units, "total_mass": sat.total_mass,
+                          "centre_of_mass": sat.centre_of_mass.tolist(),
+                          "inertia_about_centre_of_mass": sat.inertia_about_centre_of_mass.tolist(),
+                          "thrusters": [t.name for t in sat.thrusters]},
+            "modes": [{"n": int(m.n), "omega_rad_s": m.omega_rad_s, "frequency_hz": m.frequency_hz,
+                       "effective_mass": m.effective_mass.tolist(),
+                       "effective_inertia": m.effective_inertia.tolist()} for m in modes],
+            "zeta": args.zeta, "dt_s": DT,
+            "design": {"type": "PD per axis (derivative filter 10 x bandwidth), Tustin"
+                               + (", one-sample computation delay" if args.computation_delay else ""),
+                       "sampled_loop_lag_s": lag,
+                       "delay_margins_cover_the_lag": all(axes_design[a][1].delay_margin_s > lag for a in AXES),
+                       "bandwidth_rad_s": bandwidth, "damping": DAMPING,
+                       "axis_inertia": dict(zip(AXES, inertia.tolist())),
+                       "three_loops_closed_stable": stable, "slowest_closed_loop_pole_real_part": slowest,
+                       "axes": {a: _loop_summary(axes_design[a][1]) for a in AXES}},
+            "pwpf": PWPF, "min_on_time_s": MIN_ON_TIME_S,
+            "slew": summary,
+            "figures": [p.name for p in figures]})
+    for a in AXES:
+        analysis = axes_design[a][1]
+        print(f"axis {a}: phase margin {analysis.phase_margin_deg:.1f} deg, gain margin "
+              f"{analysis.gain_margin_db:.1f} dB, {len(analysis.gain_crossovers)} crossovers")
+    short = [a for a in AXES if axes_design[a][1].delay_margin_s <= lag]
+    if short:
+        print(f"warning: the delay margin of axis {', '.join(short)} is below the sampled loop's {lag:g} s lag: "
+              f"expect the sampled loop to be unstable there")
+    print(f"three loops closed together: {'stable' if stable else 'UNSTABLE'}; slew settles in "
+          f"{summary['settling_time_s']:.1f} s on {summary['total_impulse']:.3g} {sat.unit_system.force} s")
+    print(f"wrote {len(figures)} figures and results.json to {args.out}/")
+    if args.show:
+        open_figures(figures)
+    return 0
+
+
+def _loop_summary(analysis):
+    return {"gain_margin_db": analysis.gain_margin_db, "phase_margin_deg": analysis.phase_margin_deg,
+            "delay_margin_s": analysis.delay_margin_s, "sensitivity_peak": analysis.sensitivity_peak,
+            "sensitivity_peak_rad_s": analysis.sensitivity_peak_omega,
+            "closed_loop_stable": analysis.closed_loop_stable,
+            "gain_crossovers": [{"omega_rad_s": c.omega_rad_s, "phase_deg": c.phase_deg,
+                                 "phase_margin_deg": c.margin} for c in analysis.gain_crossovers],
+            "phase_crossovers": [{"omega_rad_s": c.omega_rad_s, "gain": c.gain, "gain_margin_db": c.margin}
+                                 for c in analysis.phase_crossovers],
+            "modal_margins": [{"mode": m.n, "omega_rad_s": m.omega_rad_s, "loop_gain_db": m.gain_db,
+                               "loop_phase_deg": m.phase_deg, "distance_to_minus_one": m.distance_to_critical}
+                              for m in analysis.modal_margins]}
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,89 @@
+"""scenarios/three_axis.py: modes, three-axis Bode, per-axis PD and a slew on the satellite's thrusters."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "scenarios/three_axis.py", *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory):
+    out = tmp_path_factory.mktemp("three_axis")
+    result = run("--out", str(out), "--modes", "8", "--seconds", "150")
+    assert result.returncode == 0, result.stderr
+    return json.loads((out / "results.json").read_text()), out
+
+
+def test_results_and_figures(results):
+    doc, out = results
+    assert len(doc["modes"]) == 8
+    assert [m["n"] for m in doc["modes"]] == list(range(1, 9))
+    for name in doc["figures"]:
+        assert (out / name).read_bytes()[:4] == b"\x89PNG"
+    assert set(doc["design"]["axes"]) == {"x", "y", "z"}
+
+
+def test_each_axis_crosses_over_near_its_design_and_the_loops_are_stable(results):
+    doc, _ = results
+    design = doc["design"]
+    assert design["three_loops_closed_stable"]
+    # PD on 1 / (J s^2) with w_b and zeta 0.7: the rigid loop |L| = 1 near 1.5 w_b (hand: the
+    # crossover of (2 zeta w s + w^2) / s^2 is at w_c^4 = w^4 + 4 zeta^2 w^2 w_c^2, w_c = 1.55 w_b
+    # before the derivative filter's lag)
+    w_b = design["bandwidth_rad_s"]
+    for axis in design["axes"].values():
+        first = axis["gain_crossovers"][0]["omega_rad_s"]
+        assert 1.2 * w_b < first < 1.8 * w_b
+        assert axis["closed_loop_stable"]
+        assert len(axis["modal_margins"]) == 8
+    # the axis inertias are 1 / (J^-1)_ii about the centre of mass
+    inertia = np.linalg.inv(np.array(doc["satellite"]["inertia_about_centre_of_mass"]))
+    np.testing.assert_allclose([design["axis_inertia"][a] for a in "xyz"], 1 / np.diag(inertia), rtol=1e-12)
+
+
+def test_the_slew_settles_on_the_thrusters(results):
+    doc, _ = results
+    slew = doc["slew"]
+    assert slew["settling_time_s"] < 0.5 * slew["duration_s"]
+    assert slew["final_error_rad"] <= slew["settling_band_rad"]
+    assert slew["total_impulse"] == pytest.approx(sum(slew["impulse"].values()), rel=1e-12)
+    assert sum(slew["firings"].values()) > 0
+    # each thruster's impulse is at most its thrust for the whole run (hand bound)
+    assert all(i <= 0.5 * slew["duration_s"] + 1e-9 for i in slew["impulse"].values())
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--satellite", "examples/../tests/no_such.toml"], "--satellite"),
+    (["--slew", "0.1,0.2"], "three comma-separated"),
+    (["--bandwidth", "0"], "--bandwidth"),
+    (["--modes", "0"], "--modes"),
+])
+def test_bad_options_are_one_line_errors(args, message):
+    result = run(*args, "--out", "/tmp/never_written_three_axis")
+    assert result.returncode == 2
+    assert message in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_a_paper_schema_file_is_refused_with_a_pointer(tmp_path):
+    path = tmp_path / "paper.toml"
+    path.write_text('name = "p"\nunits = "US"\n[body]\nweight = 600.0\nradius = 2.0\ninertia = 70.0\n'
+                    '[booms]\nlength = 100.0\nmass_per_length = 1e-3\nbending_stiffness = 26.0\ntip_weight = 16.0\n')
+    result = run("--satellite", str(path), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert "[[thruster]]" in result.stderr
+
+
+def test_help():
+    result = run("--help")
+    assert result.returncode == 0 and "--slew" in result.stdout
