@@ -39,6 +39,7 @@ bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/closed_loop.py
 	$(VENV)/bin/python benchmarks/cosim.py
 	$(VENV)/bin/python benchmarks/native_fmu.py
+	$(VENV)/bin/python benchmarks/native_fmu.py --satellite examples/four_booms_3d.toml
 	$(VENV)/bin/python benchmarks/general_modes.py
 
 # `make mutate`: mutation testing (mutmut) of the physics modules, one module

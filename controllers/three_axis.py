@@ -533,6 +533,11 @@ class ThreeAxisController:
             e = attitude_error(commanded, measured) if self.error == "rotation" else commanded - measured
         if self.rate_names:
             e = np.concatenate([e, [inputs[n] for n in self.rate_names]])
+        if not np.all(np.isfinite(e)):
+            names = self.measurement_names + self.rate_names
+            bad = [n for n, v in zip(names, np.concatenate([measured, e[3:]])) if not np.isfinite(v)]
+            raise ValueError(f"ThreeAxisController: input {bad[0] if bad else 'reference'} is not finite "
+                             f"at step {self.steps}: a command from it would be meaningless")
         u = self.c @ self.state + self.d @ e
         self.state = self.a @ self.state + self.b @ e
         self.steps += 1

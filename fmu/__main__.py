@@ -12,7 +12,16 @@ of their ``n_modes`` and ``zeta`` parameters (default 10 and 1e-3).  A
 general satellite (``[[boom]]`` tables) gives its three-axis plant, whose
 signals are scalar FMI variables of the plant's names (``torque_x``,
 ``attitude_x``, ``<boom>_tip_deflection_1``, ...); the paper's schema also
-gives its quantities as FMI parameters (`fmu.build`).  ``--station``,
+gives its quantities as FMI parameters (`fmu.build`).  For a general
+satellite the pythonfmu controller and thruster FMUs are those of its
+three-axis loop (the per-axis PD with inputs ``attitude_x/_y/_z`` and
+``attitude_reference_x/_y/_z`` and outputs ``torque_command_x/_y/_z``; the
+thruster selection, PWPF modulator and on-off thruster of each of the
+satellite's thrusters, one force output per thruster named as the plant's
+input), so the three connect by name (`fmu.master.cosimulate`); a general
+satellite whose thrusters cannot give torque about every axis gets no
+thruster FMU (a one-line warning says why).  For the paper's schema they
+are the single-axis loop's, as without ``--satellite``.  ``--station``,
 ``--nominal-input`` and ``--name`` apply only with ``--native``.
 
 Every input is checked before any work: a ``--satellite`` file that does
@@ -73,8 +82,10 @@ def main(argv=None):
                                             "flexsat_thruster.fmu (FMI 2.0 co-simulation), or with "
                                             "--native the compiled, Python-free plant FMU.  The plant FMU "
                                             "is built for --satellite (either schema; a general satellite "
-                                            "gives its three-axis plant), --modes and --zeta set the start "
-                                            "values of its n_modes and zeta parameters.")
+                                            "gives its three-axis plant, and its three-axis controller and "
+                                            "thruster FMUs, which connect to the plant by variable name), "
+                                            "--modes and --zeta set the start values of its n_modes and "
+                                            "zeta parameters.")
     build.add_argument("--out", required=True, metavar="DIR",
                        help="output folder (created; removed again if the build fails)")
     build.add_argument("--cc", metavar="COMPILER", help="C compiler (default: $CC or cc)")

@@ -19,6 +19,37 @@ In both, ``n_modes`` and ``zeta`` are parameters, whose start values are
 file, or with other start values, carries the configuration file in its
 resources and a tag of its own (below).
 
+The controller and thruster FMUs (same file names whatever the satellite):
+
+- the paper's schema, or no satellite: the single-axis loop's
+  (fmu/slaves/flexsat_controller_model.py: the Tustin PD with its attitude
+  sensor, input ``attitude``, output ``torque``;
+  fmu/slaves/flexsat_thruster_model.py: the microthruster disturbance and
+  the PWPF-modulated thruster pair), whatever the plant's satellite;
+- a general satellite: the three-axis loop's, built for that satellite.
+  They carry the same configuration file as the plant FMU and their model
+  is the three-axis one, staged in place of ``<stem>_model.py``
+  (`THREE_AXIS_MODELS`): fmu/slaves/flexsat_controller_three_axis_model.py
+  (the per-axis PD of `controllers.three_axis`, Tustin, inputs
+  ``attitude_x/_y/_z`` and ``attitude_reference_x/_y/_z``, outputs
+  ``torque_command_x/_y/_z``, parameters ``inertia_x/_y/_z`` starting at
+  the satellite's axis inertias) and
+  fmu/slaves/flexsat_thruster_three_axis_model.py (thruster selection, a
+  one-sided PWPF modulator and an on-off thruster per thruster of the
+  satellite, inputs ``torque_command_x/_y/_z``, outputs one force per
+  thruster named as the thruster -- the plant FMU's inputs -- and
+  ``<name>_firing``, ``side_force_x/_y/_z``).  So the three FMUs connect
+  by variable name (`fmu.master.cosimulate`).  A satellite whose thrusters
+  cannot give torque about every signed axis (or that has none) gets no
+  thruster FMU: a warning says why (`thruster_fmu_problem`); a thruster
+  whose name is a variable of those FMUs is refused (`configure_plant`).
+
+Why the same names rather than separate three-axis FMUs: one loop is always
+flexsat_plant.fmu, flexsat_controller.fmu and flexsat_thruster.fmu built
+together for one satellite, as the plant FMU already changes its variables
+with the schema; a folder never holds a controller of one loop and a plant
+of another.
+
 Each FMU is built with pythonfmu's `FmuBuilder.build_FMU` from a staged copy
 of its slave script and carries everything it needs to run, in
 ``resources/``:
@@ -35,9 +66,10 @@ of its slave script and carries everything it needs to run, in
   have them; ``pythonfmu deploy`` installs them).
 
 ``<tag>`` is the FMU's short name and a hash of all the source code the
-FMUs carry (``plant_1a2b3c4d5e``), and for a configured plant FMU also a
-hash of its configuration file (``plant_1a2b3c4d5e_0f1e2d3c``): two plant
-FMUs of different satellites never share a module.  pythonfmu imports FMU code by module
+FMUs carry (``plant_1a2b3c4d5e``), and for an FMU carrying the configuration
+file (a configured plant FMU, the three FMUs of a general satellite) also a
+hash of that file (``plant_1a2b3c4d5e_0f1e2d3c``): two FMUs of different
+satellites never share a module.  pythonfmu imports FMU code by module
 name through ``sys.modules``, so in one process two FMUs whose modules share
 a name run the first one's code.  With the tag, each FMU runs its own copy
 of the project code; instances of one FMU share modules that are identical
@@ -70,8 +102,8 @@ complete, and two builds into the same folder at once do not collide
 (each file is the complete result of one of them).
 """
 
-__all__ = ["build_fmus", "FMUS", "source_tag", "SUPPORTED_PYTHONFMU", "configure_plant", "PlantConfiguration",
-           "read_satellite", "PLANT_RESOURCE", "BuildError"]
+__all__ = ["build_fmus", "FMUS", "THREE_AXIS_MODELS", "source_tag", "SUPPORTED_PYTHONFMU", "configure_plant",
+           "PlantConfiguration", "read_satellite", "thruster_fmu_problem", "PLANT_RESOURCE", "BuildError"]
 
 import ast
 import hashlib
@@ -84,6 +116,7 @@ import stat
 import subprocess
 import sys
 import tempfile
+import warnings
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -101,6 +134,13 @@ FMUS = {
     "flexsat_plant": ("flexsat_plant.py", "FlexsatPlant", ("statespace",), True),
     "flexsat_controller": ("flexsat_controller.py", "FlexsatController", ("statespace", "controllers"), False),
     "flexsat_thruster": ("flexsat_thruster.py", "FlexsatThruster", ("statespace", "controllers"), False),
+}
+
+#: FMU file stem -> the model of its three-axis form, staged instead of ``<stem>_model.py`` for a general
+#: satellite (the plant model serves both schemas)
+THREE_AXIS_MODELS = {
+    "flexsat_controller": "flexsat_controller_three_axis_model.py",
+    "flexsat_thruster": "flexsat_thruster_three_axis_model.py",
 }
 
 REQUIREMENTS = "numpy>=1.26\nscipy>=1.11\ncontrol>=0.10.1\n"
@@ -256,7 +296,9 @@ def configure_plant(satellite=None, modes=None, zeta=None, labels=None):
     ValueError
         One line naming the argument.  The plant is built once here with
         these values (`statespace.plant`), so an FMU whose start values
-        cannot be initialized is never written.
+        cannot be initialized is never written.  A general satellite's
+        thruster named like a variable of the three-axis controller or
+        thruster FMU is refused (the FMUs connect by name).
     """
     from statespace import GeneralSatellite, Satellite, plant
     from statespace.limits import MAX_MODES
@@ -290,6 +332,9 @@ def configure_plant(satellite=None, modes=None, zeta=None, labels=None):
             if name in inputs or name in outputs:
                 raise ValueError(f"{where}: signal {name!r} clashes with the plant FMU's parameter {name!r}: "
                                  f"rename that thruster or boom")
+        clash = _three_axis_names_problem(satellite)
+        if clash:
+            raise ValueError(f"{where}: {clash}")
     most = _most_general_modes(satellite) if general else MAX_MODES
     n_modes = count_at_least(labels["modes"], DEFAULT_MODES if modes is None else modes, 1,
                              "flexible modes kept" + (f", at most {most} for this satellite" if most < MAX_MODES
@@ -314,6 +359,56 @@ def configure_plant(satellite=None, modes=None, zeta=None, labels=None):
     return PlantConfiguration(si, n_modes, zeta, source)
 
 
+#: the fixed variable names of the three-axis controller and thruster FMUs (the models in fmu/slaves
+#: define them; the tests check the built FMUs against these)
+_AXES = ("x", "y", "z")
+THREE_AXIS_CONTROLLER_NAMES = (tuple(f"inertia_{a}" for a in _AXES) + ("bandwidth", "damping", "derivative_filter",
+                               "dt") + tuple(f"{p}_{a}" for p in ("attitude", "attitude_reference", "torque_command")
+                                             for a in _AXES))
+THREE_AXIS_THRUSTER_NAMES = (("pwpf_gain", "pwpf_time_constant", "pwpf_on_threshold", "pwpf_hysteresis",
+                              "min_on_time", "dt") + tuple(f"{p}_{a}" for p in ("torque_command", "side_force")
+                                                           for a in _AXES))
+
+
+def thruster_fmu_problem(satellite):
+    """Why the thrusters of the general `satellite` cannot make the three-axis thruster FMU, or None.
+
+    The thruster selection needs thrusters whose torques about the centre
+    of mass reach every signed body axis (`controllers.thruster_selection`).
+    """
+    from controllers.thruster_selection import ThrusterSelection
+    thrusters = satellite.thrusters
+    if not thrusters:
+        return "it has no [[thruster]] tables"
+    try:
+        ThrusterSelection([t.point(satellite) for t in thrusters], [t.direction for t in thrusters],
+                          [t.thrust for t in thrusters], names=[t.name for t in thrusters],
+                          centre=satellite.centre_of_mass)
+    except ValueError as error:
+        return _one_line(error)
+    return None
+
+
+def _three_axis_names_problem(satellite):
+    """A message if a thruster's name clashes with a variable of the three-axis loop's FMUs, or None.
+
+    The master connects the FMUs by variable name: a thruster's force is the
+    plant input and the thruster FMU output of its name, its firing
+    ``<name>_firing``; neither may be another variable of those FMUs or of
+    the controller FMU.
+    """
+    names = [t.name for t in satellite.thrusters]
+    taken = set(THREE_AXIS_CONTROLLER_NAMES) | set(THREE_AXIS_THRUSTER_NAMES)
+    for name in names:
+        if name in taken:
+            return (f"thruster {name!r} has the name of a variable of the three-axis controller or thruster FMU "
+                    f"({name!r}): rename that thruster")
+        if f"{name}_firing" in names:
+            return (f"thruster {name + '_firing'!r} has the name of the firing output of thruster {name!r} in the "
+                    f"three-axis thruster FMU: rename one of them")
+    return None
+
+
 def _general_signal_names(satellite):
     from statespace.general_plant import general_signals
     inputs, outputs = general_signals(satellite)
@@ -331,6 +426,7 @@ def source_tag():
     files = [SHIM_SOURCE, SLAVES / f"{SUPPORT}.py"]
     for stem, (script, *_) in FMUS.items():
         files += [SLAVES / script, SLAVES / f"{stem}_model.py"]
+    files += [SLAVES / model for model in THREE_AXIS_MODELS.values()]
     for package in ("statespace", "controllers"):
         files += _package_files(package)
     for path in files:
@@ -404,10 +500,12 @@ def _copy_package(package, target, packages, tag):
                                encoding="utf-8")
 
 
-def _stage(staging, stem, tag, resources=None):
+def _stage(staging, stem, tag, resources=None, model=None):
     """Copy the entry, the model, the helper and the packages into `staging` under tagged names.
 
-    `resources`: more files for ``resources/``, name -> text.
+    `resources`: more files for ``resources/``, name -> text.  `model`: the
+    model's source file in fmu/slaves (default ``<stem>_model.py``), staged
+    as ``<stem>_model__<tag>.py`` whichever it is.
     """
     script, _, packages, _ = FMUS[stem]
     folder = staging / stem
@@ -415,7 +513,7 @@ def _stage(staging, stem, tag, resources=None):
     slave = folder / f"{stem}__{tag}.py"
     shutil.copy2(SLAVES / script, slave)
     files = [folder / f"{stem}_model__{tag}.py", folder / f"{SUPPORT}__{tag}.py"]
-    shutil.copy2(SLAVES / f"{stem}_model.py", files[0])
+    shutil.copy2(SLAVES / (model or f"{stem}_model.py"), files[0])
     shutil.copy2(SLAVES / f"{SUPPORT}.py", files[1])
     for package in packages:
         target = folder / f"{package}__{tag}"
@@ -511,6 +609,10 @@ def _build_in_subprocess(out, compiler, plant):
 def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
     """Build flexsat_plant.fmu, flexsat_controller.fmu and flexsat_thruster.fmu into `out`.
 
+    For a general satellite the three FMUs are those of its three-axis loop
+    (see the module); a general satellite whose thrusters cannot give torque
+    about every signed axis gets no thruster FMU (a `UserWarning` says why).
+
     Parameters
     ----------
     out : str or Path
@@ -547,6 +649,12 @@ def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
         plant = satellite
     else:
         plant = configure_plant(satellite, modes, zeta)
+    three_axis = plant is not None and plant.schema == "general"
+    problem = thruster_fmu_problem(plant.satellite) if three_axis else None
+    skipped = {"flexsat_thruster"} if problem else set()
+    if problem:
+        warnings.warn(f"no flexsat_thruster.fmu for the satellite {plant.satellite.name!r}: {problem} (the plant "
+                      f"and controller FMUs are built)", stacklevel=2)
     if not _pythonfmu_usable():
         return _build_in_subprocess(out, compiler, plant)
     import pythonfmu
@@ -567,13 +675,17 @@ def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
             staging = Path(tmp)
             shim = compile_shim(staging / "status_shim.so", compiler)
             for stem, (_, model_identifier, _, variable_step) in FMUS.items():
+                if stem in skipped:
+                    continue
                 tag = f"{stem.partition('_')[2]}_{digest}"
-                resources = {}
-                if stem == "flexsat_plant" and plant is not None:
+                resources, model = {}, None
+                # the plant FMU of any configured satellite; all three of a general one (the three-axis loop)
+                if plant is not None and (stem == "flexsat_plant" or three_axis):
                     text = plant.resource()
                     tag += "_" + hashlib.sha256(text.encode()).hexdigest()[:8]
                     resources[PLANT_RESOURCE] = text
-                slave, files = _stage(staging, stem, tag, resources)
+                    model = THREE_AXIS_MODELS.get(stem) if three_axis else None
+                slave, files = _stage(staging, stem, tag, resources, model)
                 built = FmuBuilder.build_FMU(
                     slave, dest=staging / f"{stem}.fmu", project_files=files,
                     canGetAndSetFMUstate=True, canSerializeFMUstate=True,

@@ -33,10 +33,29 @@ feed-through); plant inputs; record; ``doStep`` on all three.  The fields
 are `ACTUATED_SIGNALS`.  `closed_loop_reference` runs the same loop with
 the project's simulator (`controllers.closed_loop.ClosedLoop`, the blocks
 of ``scenarios/closed_loop.py``).
+
+The three-axis loop of a general satellite (a `ThreeAxisLoopSpec`, the FMUs
+built with ``python -m fmu build --satellite F.toml``): the plant FMU's
+``attitude_x/_y/_z`` drive the three-axis controller FMU (its
+``attitude_reference_x/_y/_z`` are the commanded rotation), whose
+``torque_command_x/_y/_z`` drive the thruster FMU (thruster selection, PWPF
+modulator and on-off thruster per thruster), whose one force per thruster
+drives the plant input of the thruster's name.  `cosimulate` finds these
+connections by variable name (`connections`: every input of an FMU that is
+an output of exactly one other FMU), and steps the FMUs in Gauss-Seidel
+order plant, controller, thruster: one macro step reads the plant's
+outputs (no feed-through), sets and reads the controller, then the
+thruster (direct feed-through, so no step of delay), then sets the plant's
+inputs, records every output of the three, and calls ``doStep`` on all
+three.  The fields are `ThreeAxisLoopSpec.signals`.  `closed_loop_reference`
+runs that loop with `ClosedLoop` and the blocks of ``scenarios/three_axis.py``
+(`controllers.three_axis.ThreeAxisController`, `thruster_chain`): both
+discretize the same way, so the two agree to round-off.
 """
 
-__all__ = ["LoopSpec", "SIGNALS", "ACTUATED_SIGNALS", "closed_loop_reference", "open_fmu", "instantiate", "cosimulate", "python_control_loop",
-           "relative_difference", "plant_state", "LogCapture", "FMUS"]
+__all__ = ["LoopSpec", "ThreeAxisLoopSpec", "SIGNALS", "ACTUATED_SIGNALS", "closed_loop_reference", "open_fmu",
+           "instantiate", "cosimulate", "connections", "python_control_loop", "relative_difference", "plant_state",
+           "LogCapture", "FMUS"]
 
 import ctypes
 import shutil
@@ -125,12 +144,8 @@ class LoopSpec:
     @classmethod
     def ats_d_hold(cls, **changes):
         """ATS-D holding attitude against its microthruster (1 micropound at the first antisymmetric period)."""
-        from statespace import Satellite, natural_modes
-        from statespace.units import US
-        sat = Satellite.ats_d().to_si()
-        period = float(natural_modes(sat, 2).period_s[1])
-        spec = cls(satellite=sat, peak=1e-6 * US.n_per_force, rise_time=period / 3, period=period)
-        return replace(spec, **changes)
+        from statespace import Satellite
+        return cls.paper_hold(Satellite.ats_d(), **changes)
 
     @classmethod
     def ats_d_slew(cls, **changes):
@@ -140,8 +155,33 @@ class LoopSpec:
         body diameter, attitude sensor noise 1e-6 rad (seed 1), disturbance
         1 micropound as in `ats_d_hold`.
         """
+        from statespace import Satellite
+        return cls.paper_slew(Satellite.ats_d(), **changes)
+
+    @classmethod
+    def paper_hold(cls, satellite, **changes):
+        """`ats_d_hold` for any satellite of the paper's schema (converted to SI).
+
+        The microthruster disturbance is 1 micropound at the period of the
+        satellite's second flexible mode (ATS-D's first antisymmetric one),
+        rising over a third of it; the PD is designed for its total inertia.
+        """
+        from statespace import natural_modes
         from statespace.units import US
-        spec = cls.ats_d_hold(max_torque=1e-4 * US.n_per_force * US.m_per_length, slew=5e-3, noise_std=1e-6)
+        sat = satellite.to_si()
+        period = float(natural_modes(sat, 2).period_s[1])
+        spec = cls(satellite=sat, peak=1e-6 * US.n_per_force, rise_time=period / 3, period=period)
+        return replace(spec, **changes)
+
+    @classmethod
+    def paper_slew(cls, satellite, **changes):
+        """`ats_d_slew` for any satellite of the paper's schema: `paper_hold` with ATS-D's actuators.
+
+        Lever arm the satellite's body diameter.
+        """
+        from statespace.units import US
+        spec = cls.paper_hold(satellite, max_torque=1e-4 * US.n_per_force * US.m_per_length, slew=5e-3,
+                              noise_std=1e-6)
         return replace(spec, **changes)
 
     @property
@@ -190,6 +230,107 @@ class LoopSpec:
         """role -> FMU parameter values."""
         return {"plant": self.plant_parameters(), "controller": self.controller_parameters(),
                 "thruster": self.thruster_parameters()}
+
+
+@dataclass(frozen=True)
+class ThreeAxisLoopSpec:
+    """The three-axis loop of a general satellite on its thrusters (``scenarios/three_axis.py``'s slew).
+
+    Attributes
+    ----------
+    satellite : statespace.GeneralSatellite
+        In SI units, with thrusters that give torque about every signed axis.
+    n_modes : int
+    zeta : float
+    bandwidth : float, optional
+        Closed-loop natural frequency of each axis' rigid design (rad/s);
+        default a tenth of the first flexible mode a body torque excites, at most a tenth of the
+        controller's Nyquist frequency pi / dt (as ``scenarios/three_axis.py``).
+    damping, derivative_filter : float
+        Of the per-axis PD (`controllers.three_axis.three_axis_pd`, per-axis gains).
+    dt : float
+        Macro step = controller and thruster sample time (s).
+    inertia : tuple of 3 floats, optional
+        The inertia the gains of each axis are designed for (kg m^2); default
+        1 / (J^-1)_ii, the rigid inertia each body axis sees about the
+        centre of mass.
+    slew : tuple of 3 floats
+        The commanded rotation vector (rad), constant from t_0: the
+        controller FMU's ``attitude_reference_x/_y/_z``.
+    pwpf_gain, pwpf_time_constant, pwpf_on_threshold, pwpf_hysteresis : float
+        The PWPF modulator of every thruster.
+    min_on_time : float
+        Minimum on-time of a firing (s).
+    """
+
+    satellite: object
+    n_modes: int = 10
+    zeta: float = 1e-3
+    bandwidth: float = None
+    damping: float = 0.7
+    derivative_filter: float = 10.0
+    dt: float = 0.1
+    inertia: tuple = None
+    slew: tuple = (0.0, 0.0, 0.0)
+    pwpf_gain: float = 4.5
+    pwpf_time_constant: float = 1.0
+    pwpf_on_threshold: float = 0.45
+    pwpf_hysteresis: float = 0.36
+    min_on_time: float = 0.02
+
+    def __post_init__(self):
+        from statespace import GeneralSatellite
+        if not isinstance(self.satellite, GeneralSatellite):
+            raise ValueError(f"the three-axis loop needs a GeneralSatellite (a file with [[boom]] tables), got "
+                             f"{type(self.satellite).__name__}")
+        if self.satellite.units != "SI":
+            raise ValueError(f"the loop's satellite must be in SI units (the FMUs are SI), got "
+                             f"{self.satellite.units}: use to_si()")
+        if not self.satellite.thrusters:
+            raise ValueError(f"the satellite {self.satellite.name!r} has no thrusters to fly the loop on")
+        slew = tuple(float(v) for v in np.asarray(self.slew, float).reshape(-1))
+        if len(slew) != 3 or not all(np.isfinite(slew)):
+            raise ValueError(f"slew must be 3 finite numbers (a rotation vector, rad), got {self.slew!r}")
+        object.__setattr__(self, "slew", slew)
+        from statespace.general_plant import axis_inertias, first_torque_frequency
+        if self.inertia is None:
+            object.__setattr__(self, "inertia", tuple(float(v) for v in axis_inertias(self.satellite)))
+        if self.bandwidth is None:
+            first = first_torque_frequency(self.satellite)
+            object.__setattr__(self, "bandwidth", min(0.1 * first, np.pi / self.dt / 10))
+
+    @property
+    def actuated(self):
+        """True: the loop runs through the thrusters."""
+        return True
+
+    @property
+    def thruster_names(self):
+        return [t.name for t in self.satellite.thrusters]
+
+    @property
+    def signals(self):
+        """The recorded signals, in order: the plant's outputs, the controller's, the thruster FMU's."""
+        from statespace.general_plant import general_signals
+        axes = ("x", "y", "z")
+        names = self.thruster_names
+        return (list(general_signals(self.satellite)[1]) + [f"torque_command_{a}" for a in axes] + names
+                + [f"{n}_firing" for n in names] + [f"side_force_{a}" for a in axes])
+
+    def reference_inputs(self):
+        """The controller FMU's reference inputs: name -> value (rad)."""
+        return {f"attitude_reference_{a}": v for a, v in zip(("x", "y", "z"), self.slew)}
+
+    def parameters(self):
+        """role -> FMU parameter values."""
+        controller = {f"inertia_{a}": j for a, j in zip(("x", "y", "z"), self.inertia)}
+        controller.update(bandwidth=self.bandwidth, damping=self.damping, derivative_filter=self.derivative_filter,
+                          dt=self.dt)
+        thruster = {"pwpf_gain": self.pwpf_gain, "pwpf_time_constant": self.pwpf_time_constant,
+                    "pwpf_on_threshold": self.pwpf_on_threshold, "pwpf_hysteresis": self.pwpf_hysteresis,
+                    "min_on_time": self.min_on_time, "dt": self.dt}
+        return {"plant": {"n_modes": self.n_modes, "zeta": self.zeta}, "controller": controller,
+                "thruster": thruster}
 
 
 @dataclass
@@ -345,6 +486,12 @@ def cosimulate(fmus, spec, steps, start_time=0.0, progress=None):
     controllers.closed_loop.SimulationResult
         ``time`` t_k and the ``spec.signals`` (`SIGNALS`, or `ACTUATED_SIGNALS`
         for an actuated spec) at t_k (before the step from t_k).
+
+    Notes
+    -----
+    `spec` may be a `ThreeAxisLoopSpec` (FMUs built for a general
+    satellite): the FMUs are then connected by variable name (`connections`)
+    and stepped in the order `ORDER`; the fields are ``spec.signals``.
     """
     steps = int(steps)
     if steps < 1:
@@ -357,6 +504,14 @@ def cosimulate(fmus, spec, steps, start_time=0.0, progress=None):
     instances = {}
     try:
         parameters = spec.parameters()
+        if isinstance(spec, ThreeAxisLoopSpec):
+            links = connections(fmus)
+            for role in ORDER:
+                instances[role] = instantiate(fmus[role], role, parameters[role], start_time)
+            reference = spec.reference_inputs()
+            fmu = fmus["controller"]
+            instances["controller"].setReal([fmu.vr(n) for n in reference], list(reference.values()))
+            return _run_connected(fmus, instances, links, spec.signals, spec.dt, steps, start_time, progress)
         for role in ("thruster", "plant", "controller"):
             instances[role] = instantiate(fmus[role], role, parameters[role], start_time)
         if spec.slew:
@@ -375,6 +530,124 @@ def cosimulate(fmus, spec, steps, start_time=0.0, progress=None):
         if owned:
             for fmu in fmus.values():
                 fmu.close()
+
+
+#: the Gauss-Seidel order of the three-axis loop: the plant (no feed-through) first, then along the signal flow
+ORDER = ("plant", "controller", "thruster")
+
+
+def _variables(fmu, causality):
+    return [v.name for v in fmu.model_description.modelVariables if v.causality == causality]
+
+
+def connections(fmus, order=ORDER):
+    """The connections of FMUs by variable name: each input that is an output of exactly one other FMU.
+
+    Parameters
+    ----------
+    fmus : dict
+        role -> `LoadedFmu`.
+    order : sequence of str
+        The roles in stepping order (Gauss-Seidel).
+
+    Returns
+    -------
+    list of (str, list of str, str)
+        (target role, input names, source role), in the order the master
+        sets them: for each role in `order`, the inputs whose source comes
+        before it in the order (set just before its outputs are read), then
+        the inputs from later sources (set after every output is read).  An
+        input no FMU outputs is left at its start value (or set by the
+        master, like the controller's reference).
+
+    Raises
+    ------
+    ValueError
+        A name output by two FMUs, an FMU without a role of `order`, or an
+        input taken from a later FMU by an FMU whose outputs depend on it
+        directly (its outputs would be read before the input is set).
+    """
+    missing = [role for role in order if role not in fmus]
+    if missing:
+        raise ValueError(f"no FMU for the role(s) {', '.join(missing)}: the loop needs {', '.join(order)}")
+    source = {}
+    for role in order:
+        for name in _variables(fmus[role], "output"):
+            if name in source:
+                raise ValueError(f"{name!r} is an output of both {fmus[source[name]].path.name} and "
+                                 f"{fmus[role].path.name}: the FMUs cannot be connected by name")
+            source[name] = role
+    rank = {role: k for k, role in enumerate(order)}
+    forward, feedback = [], []
+    for role in order:
+        fmu = fmus[role]
+        direct = {dependency.name for unknown in fmu.model_description.outputs
+                  for dependency in (unknown.dependencies or [])}
+        by_source = {}
+        for name in _variables(fmu, "input"):
+            if source.get(name) not in (None, role):
+                by_source.setdefault(source[name], []).append(name)
+        for origin, names in by_source.items():
+            if rank[origin] < rank[role]:
+                forward.append((role, names, origin))
+                continue
+            fed_through = [n for n in names if n in direct]
+            if fed_through:
+                raise ValueError(f"{fmu.path.name}'s outputs depend directly on {fed_through[0]!r}, an output of "
+                                 f"{fmus[origin].path.name} stepped after it: an algebraic loop in the order "
+                                 f"{', '.join(order)}")
+            feedback.append((role, names, origin))
+    return forward + feedback
+
+
+def _run_connected(fmus, instances, links, record, dt, steps, start_time, progress, order=ORDER):
+    """The Gauss-Seidel loop of `connections` `links`; records the outputs named in `record`."""
+    source = {name: role for role in order for name in _variables(fmus[role], "output")}
+    unknown = [name for name in record if name not in source]
+    if unknown:
+        raise ValueError(f"no FMU outputs {unknown[0]!r} (the FMUs are not built for this loop's satellite?)")
+    reads = {role: [n for n in _variables(fmus[role], "output")] for role in order}
+    position = {role: {n: k for k, n in enumerate(reads[role])} for role in order}
+    buffers = {role: _reals(len(reads[role])) for role in order}
+    read_vrs = {role: _vrs(fmus[role], reads[role]) for role in order}
+    rank = {role: k for k, role in enumerate(order)}
+    plan = []               # per connection: (target, vrs, buffer, source buffer, source positions, forward?)
+    for target, names, origin in links:
+        plan.append((target, _vrs(fmus[target], names), _reals(len(names)), buffers[origin],
+                     [position[origin][n] for n in names], rank[origin] < rank[target]))
+    columns = [(buffers[source[n]], position[source[n]][n]) for n in record]
+    components = {role: instances[role].component for role in order}
+    getters = {role: instances[role].fmi2GetReal for role in order}
+    setters = {role: instances[role].fmi2SetReal for role in order}
+    steppers = [(instances[role].fmi2DoStep, components[role]) for role in order]
+    before = {role: [p for p in plan if p[0] == role and p[5]] for role in order}
+    after = [p for p in plan if not p[5]]
+    data = np.empty((steps, len(record)))
+    iterator = range(steps)
+    if progress or (progress is None and steps > 20_000):
+        from tqdm import tqdm
+        iterator = tqdm(iterator, desc="co-simulation", unit="step", mininterval=0.5)
+
+    def set_inputs(connection):
+        target, vrs, values, origin, positions, _ = connection
+        for j, k in enumerate(positions):
+            values[j] = origin[k]
+        setters[target](components[target], vrs, len(positions), values)
+
+    for k in iterator:
+        t = start_time + k * dt
+        for role in order:
+            for connection in before[role]:
+                set_inputs(connection)
+            getters[role](components[role], read_vrs[role], len(reads[role]), buffers[role])
+        for connection in after:
+            set_inputs(connection)
+        row = data[k]
+        for j, (buffer, index) in enumerate(columns):
+            row[j] = buffer[index]
+        for step, component in steppers:
+            step(component, t, dt, 1)
+    return _result(start_time + np.arange(steps) * dt, data, tuple(record))
 
 
 def _run(fmus, instances, dt, steps, start_time, progress):
@@ -470,6 +743,14 @@ def closed_loop_reference(spec, steps):
     (controllers.closed_loop.SimulationResult, controllers.thrusters.OnOffThruster)
         The `ACTUATED_SIGNALS` at t_k = k dt, and the thruster pair after
         the run (``firings``, ``impulse``).
+
+    For a `ThreeAxisLoopSpec`: the blocks of ``scenarios/three_axis.py``,
+    `controllers.three_axis.ThreeAxisController` (the Tustin per-axis PD,
+    rotation error, reference the slew) and
+    `controllers.thruster_selection.thruster_chain` (selection, then per
+    thruster TorqueCommand, OneSidedPWPFModulator, OnOffThruster); returns
+    the ``spec.signals`` and a dict thruster name -> its `OnOffThruster`
+    after the run.
     """
     from controllers.attitude import LinearController, discrete_controller, pd_controller
     from controllers.closed_loop import ClosedLoop
@@ -477,6 +758,8 @@ def closed_loop_reference(spec, steps):
     from controllers.thrusters import OnOffThruster, PWPFModulator, TorqueCommand, TriangularIntensity
     from statespace import plant
 
+    if isinstance(spec, ThreeAxisLoopSpec):
+        return _three_axis_reference(spec, steps)
     if not spec.actuated:
         raise ValueError("closed_loop_reference needs an actuated LoopSpec (max_torque set)")
     controller = discrete_controller(pd_controller(spec.inertia, spec.bandwidth, spec.damping,
@@ -496,6 +779,35 @@ def closed_loop_reference(spec, steps):
     loop = ClosedLoop(plant(spec.satellite, modes=spec.n_modes, zeta=spec.zeta), spec.dt, blocks,
                       record=list(ACTUATED_SIGNALS))
     return loop.run(steps, progress=False), pair
+
+
+def three_axis_blocks(spec):
+    """The `ClosedLoop` blocks of the three-axis loop of `spec` (a `ThreeAxisLoopSpec`), in stepping order."""
+    from controllers.three_axis import ThreeAxisController, discrete_three_axis, three_axis_pd
+    from controllers.thruster_selection import ThrusterSelection, thruster_chain
+    sat = spec.satellite
+    continuous = three_axis_pd(list(spec.inertia), spec.bandwidth, spec.damping,
+                               derivative_filter=spec.derivative_filter, gains="per_axis")
+    controller = discrete_three_axis(continuous, spec.dt, delay=False)
+    slew = np.array(spec.slew, float)
+    thrusters = sat.thrusters
+    selection = ThrusterSelection([t.point(sat) for t in thrusters], [t.direction for t in thrusters],
+                                  [t.thrust for t in thrusters], names=[t.name for t in thrusters],
+                                  centre=sat.centre_of_mass)
+    chain = thruster_chain(selection, spec.pwpf_gain, spec.pwpf_time_constant, spec.pwpf_on_threshold,
+                           spec.pwpf_hysteresis, min_on_time_s=spec.min_on_time, sample_time_s=spec.dt)
+    return [ThreeAxisController(controller, reference=lambda t: slew, error="rotation")] + chain
+
+
+def _three_axis_reference(spec, steps):
+    from controllers.closed_loop import ClosedLoop
+    from statespace import plant
+    blocks = three_axis_blocks(spec)
+    loop = ClosedLoop(plant(spec.satellite, modes=spec.n_modes, zeta=spec.zeta), spec.dt, blocks,
+                      record=spec.signals)
+    result = loop.run(steps, progress=False)
+    jets = {name: block for name, block in zip(spec.thruster_names, blocks[4::3])}
+    return result, jets
 
 
 def _result(time, data, names=SIGNALS):

@@ -15,7 +15,8 @@ For a satellite of either schema (default: examples/science_satellite.toml):
    together on the flexible plant;
 4. a slew to the commanded rotation vector flown on the satellite's own
    thrusters: the discrete controller (Tustin; with --computation-delay one
-   more sample of delay, checked against each axis' delay margin), thruster selection (minimum-effort non-negative forces for the
+   more sample of delay), with each axis' margins of the sampled loop (exact
+   sampled plant, every crossover up to Nyquist), thruster selection (minimum-effort non-negative forces for the
    commanded torque), one pulse-width pulse-frequency modulator and on-off
    thruster per jet, the plant stepped exactly (zero-order hold).
 
@@ -32,13 +33,15 @@ import numpy as np
 
 from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, count, open_figures, output_folder, real,
                     real_list, save_figure, scenario_main, write_results)
-from controllers.attitude import pd_controller
+from controllers.attitude import discrete_controller, pd_controller
 from controllers.closed_loop import ClosedLoop
 from controllers.three_axis import ThreeAxisController, discrete_three_axis, three_axis_pd
 from controllers.thruster_selection import ThrusterSelection, thruster_chain
 from statespace.frequency_response import evaluate, frequency_grid
+from statespace.general_plant import axis_inertias, first_torque_frequency
 from statespace.limits import MAX_MODES, MAX_SIMULATION_STEPS
 from statespace.loop_analysis import analyze_loop
+from statespace.sampled_loop import analyze_sampled_loop
 from statespace.plant import plant
 
 AXES = ("x", "y", "z")
@@ -74,23 +77,21 @@ def general_satellite_file(text):
     return satellite
 
 
-def axis_inertias(satellite):
-    """The rigid inertia each body axis sees about the centre of mass: 1 / (J^-1)_ii, shape (3,)."""
-    return 1.0 / np.diag(np.linalg.inv(np.asarray(satellite.inertia_about_centre_of_mass, float)))
-
-
 def _decoupled(system):
     """`system` without the modal blocks that its inputs do not drive or its outputs do not see."""
     import control
     b, c = np.asarray(system.B, float), np.asarray(system.C, float)
-    driven = np.abs(b[1::2]).max(axis=1) > 0
-    seen = (np.abs(c[:, 0::2]) + np.abs(c[:, 1::2])).max(axis=0) > 0
+    # relative to the strongest block: a block coupled at round-off (1e-17) is decoupled
+    driven = np.abs(b[1::2]).max(axis=1)
+    seen = (np.abs(c[:, 0::2]) + np.abs(c[:, 1::2])).max(axis=0)
+    driven, seen = driven > 1e-12 * driven.max(), seen > 1e-12 * seen.max()
     keep = np.repeat(driven & seen, 2)
     return control.ss(system.A[np.ix_(keep, keep)], b[keep], c[:, keep], system.D)
 
 
-def design(g, satellite, bandwidth, band):
-    """Per-axis PD (continuous), each axis' loop analysis, and the three loops closed together."""
+def design(g, satellite, bandwidth, band, delay_steps=0):
+    """Per-axis PD: each axis' continuous loop and the sampled loop that flies (Tustin at DT, zero-order
+    hold, `delay_steps` of computation delay), and the three continuous loops closed together."""
     import control
     inertia = axis_inertias(satellite)
     axes = {}
@@ -98,7 +99,9 @@ def design(g, satellite, bandwidth, band):
         controller = pd_controller(float(inertia[i]), bandwidth, DAMPING, derivative_filter=DERIVATIVE_FILTER,
                                    rolloff_rad_s=None if ROLLOFF is None else ROLLOFF * bandwidth)
         analysis = analyze_loop(g, controller, output=f"attitude_{a}", input=f"torque_{a}", band=band)
-        axes[a] = (controller, analysis)
+        sampled = analyze_sampled_loop(g, discrete_controller(controller, DT), output=f"attitude_{a}",
+                                       input=f"torque_{a}", delay_steps=delay_steps, low=band[0])
+        axes[a] = (controller, analysis, sampled)
     # all three loops closed on the flexible plant (u = -K y); decoupled blocks would stay at their poles
     pair = _decoupled(g[[f"attitude_{a}" for a in AXES], [f"torque_{a}" for a in AXES]])
     mimo = control.append(*(control.ss(axes[a][0]) for a in AXES))
@@ -116,10 +119,13 @@ def dead_band(selection, inertia, bandwidth):
     PD's proportional gain J_i w^2 turns it into an attitude error.
     """
     threshold = PWPF["on_threshold"] / PWPF["gain"]
+    # a torque small enough that no thruster saturates: the selection is linear along a ray there
+    probe = 1e-9 * float(np.min(selection.thrust))
     errors = []
     for i in range(3):
         unit = np.eye(3)[i]
-        most = max(float(np.max(selection.select(sign * unit).forces / selection.thrust)) for sign in (1, -1))
+        most = max(float(np.max(selection.select(sign * probe * unit).forces / selection.thrust)) / probe
+                   for sign in (1, -1))
         errors.append(threshold / most / (inertia[i] * bandwidth**2))
     return np.array(errors)
 
@@ -143,19 +149,38 @@ def fly(g, satellite, inertia, bandwidth, slew, steps, delay=False):
     result = ClosedLoop(g, DT, blocks, record=record).run(steps)
     attitude = np.column_stack([result[f"attitude_{a}"] for a in AXES])
     error = attitude - slew
-    # settled: within 10 % of the commanded rotation, or twice the modulators' dead band
+    # settled: within 10 % of the commanded rotation, or twice the modulators' dead band; a band as
+    # wide as the slew itself says nothing, and a run that ends outside it has not settled
     band = max(0.1 * float(np.linalg.norm(slew)), 2 * float(np.linalg.norm(dead_band(selection, inertia, bandwidth))))
     outside = np.flatnonzero(np.linalg.norm(error, axis=1) > band)
-    settling = 0.0 if outside.size == 0 else (math.inf if outside[-1] == steps - 1 else
-                                              float(result.time[outside[-1] + 1]))
+    if band >= float(np.linalg.norm(slew)):
+        settling = None
+    elif outside.size == 0:
+        settling = 0.0
+    else:
+        settling = math.inf if outside[-1] == steps - 1 else float(result.time[outside[-1] + 1])
+    # a residual oscillation larger in the last tenth of the run than in the tenth after its middle:
+    # a sampled loop going unstable (or a limit cycle building up), whatever the band says
+    tenth = max(2, steps // 10)
+    late, later = error[steps // 2:steps // 2 + tenth], error[-tenth:]
+    amplitude = [float(np.ptp(later[:, i]) / 2) for i in range(3)]
+    # (an oscillation within half the dead band is the free flexible ringing the thrusters leave)
+    growing = bool(np.any((np.ptp(later, axis=0) > 1.5 * np.ptp(late, axis=0))
+                          & (np.array(amplitude) > 0.5 * dead_band(selection, inertia, bandwidth))))
+    if growing and settling is not None:
+        settling = math.inf
     on_off = [block for block in chain if hasattr(block, "impulse")]
     summary = {
         "commanded_rotation_rad": list(slew),
         "duration_s": steps * DT,
         "final_error_rad": float(np.linalg.norm(error[-1])),
-        "peak_overshoot_rad": [float(np.max(np.abs(error[:, i]) * (np.sign(error[:, i]) == np.sign(-slew[i]))
-                                            if slew[i] else np.max(np.abs(error[:, i])))) for i in range(3)],
+        # past the target, in the direction of the slew (for a component of 0: either way)
+        "peak_overshoot_rad": [float(max(0.0, np.max(np.sign(slew[i]) * error[:, i])) if slew[i]
+                                     else np.max(np.abs(error[:, i]))) for i in range(3)],
         "settling_time_s": settling,
+        "slew_inside_dead_band": settling is None,
+        "residual_oscillation_rad": amplitude,
+        "residual_oscillation_growing": growing,
         "settling_band_rad": band,
         "dead_band_rad": dead_band(selection, inertia, bandwidth).tolist(),
         "peak_root_moment": {b: float(max(np.max(np.abs(result[f"{b}_root_moment_{i}"])) for i in (1, 2)))
@@ -264,7 +289,7 @@ def parse_arguments(argv):
     parser.add_argument("--bandwidth", type=real(0, NYQUIST / 10, low_open=True, unit="rad/s"), default=None,
                         help=f"rigid-body closed-loop bandwidth of each axis, rad/s, in (0, {NYQUIST / 10:.3g}] "
                              "(a tenth of the controller's Nyquist frequency); default a tenth of the first "
-                             "flexible mode")
+                             "flexible mode that a body torque excites")
     parser.add_argument("--slew", type=real_list(-0.5, 0.5, most=3), default=[0.1, -0.05, 0.08],
                         help="commanded rotation vector, rad, three comma-separated components in [-0.5, 0.5] "
                              "(default: 0.1,-0.05,0.08)")
@@ -288,17 +313,15 @@ def main(argv=None):
     args = parse_arguments(argv)
     sat = args.satellite
     modes = natural_modes(sat, args.modes)
-    first = float(modes.omega_rad_s[0])
+    slew = np.array(args.slew, float)
+    g = plant(sat, modes=args.modes, zeta=args.zeta)
+    first = first_torque_frequency(sat)
     bandwidth = args.bandwidth if args.bandwidth is not None else min(0.1 * first, NYQUIST / 10)
     seconds = args.seconds if args.seconds is not None else 30.0 / bandwidth
     steps = max(1, min(MAX_SIMULATION_STEPS, int(round(seconds / DT))))
-    slew = np.array(args.slew, float)
-    g = plant(sat, modes=args.modes, zeta=args.zeta)
     band = (0.1 * bandwidth, 1.5 * float(modes.omega_rad_s[-1]))
-    inertia, axes_design, stable, slowest = design(g, sat, bandwidth, band)
+    inertia, axes_design, stable, slowest = design(g, sat, bandwidth, band, int(args.computation_delay))
     result, summary = fly(g, sat, inertia, bandwidth, slew, steps, delay=args.computation_delay)
-    # the sampled loop lags the continuous design by half a step (zero-order hold), one more with the delay
-    lag = DT * (1.5 if args.computation_delay else 0.5)
     with OutputFolder(args.out, OWNED) as out:
         figures = [out / "bode_torque_attitude.png", out / "loops.png", out / "slew.png"]
         plot_bode(figures[0], g, band, f"{sat.name}: torque -> attitude, {args.modes} modes, zeta {args.zeta:g}",
@@ -317,25 +340,33 @@ def main(argv=None):
             "zeta": args.zeta, "dt_s": DT,
             "design": {"type": "PD per axis (derivative filter 10 x bandwidth), Tustin"
                                + (", one-sample computation delay" if args.computation_delay else ""),
-                       "sampled_loop_lag_s": lag,
-                       "delay_margins_cover_the_lag": all(axes_design[a][1].delay_margin_s > lag for a in AXES),
+                       "sampled_loops_stable": all(axes_design[a][2].closed_loop_stable for a in AXES),
                        "bandwidth_rad_s": bandwidth, "damping": DAMPING,
                        "axis_inertia": dict(zip(AXES, inertia.tolist())),
                        "three_loops_closed_stable": stable, "slowest_closed_loop_pole_real_part": slowest,
-                       "axes": {a: _loop_summary(axes_design[a][1]) for a in AXES}},
+                       "axes": {a: _loop_summary(axes_design[a][1]) for a in AXES},
+                       "sampled_axes": {a: _loop_summary(axes_design[a][2]) for a in AXES}},
             "pwpf": PWPF, "min_on_time_s": MIN_ON_TIME_S,
             "slew": summary,
             "figures": [p.name for p in figures]})
     for a in AXES:
-        analysis = axes_design[a][1]
+        _, analysis, sampled = axes_design[a]
         print(f"axis {a}: phase margin {analysis.phase_margin_deg:.1f} deg, gain margin "
-              f"{analysis.gain_margin_db:.1f} dB, {len(analysis.gain_crossovers)} crossovers")
-    short = [a for a in AXES if axes_design[a][1].delay_margin_s <= lag]
-    if short:
-        print(f"warning: the delay margin of axis {', '.join(short)} is below the sampled loop's {lag:g} s lag: "
-              f"expect the sampled loop to be unstable there")
-    print(f"three loops closed together: {'stable' if stable else 'UNSTABLE'}; slew settles in "
-          f"{summary['settling_time_s']:.1f} s on {summary['total_impulse']:.3g} {sat.unit_system.force} s")
+              f"{analysis.gain_margin_db:.1f} dB, {len(analysis.gain_crossovers)} crossovers; sampled at {DT:g} s: "
+              f"{sampled.phase_margin_deg:.1f} deg, {sampled.gain_margin_db:.1f} dB, delay margin "
+              f"{sampled.delay_margin_s:.3g} s, {'stable' if sampled.closed_loop_stable else 'UNSTABLE'}")
+    unstable = [a for a in AXES if not axes_design[a][2].closed_loop_stable]
+    if unstable:
+        print(f"warning: the sampled loop of axis {', '.join(unstable)} is unstable (eigenvalues of the discrete "
+              f"closed loop): the slew will not settle there")
+    if summary["residual_oscillation_growing"]:
+        outcome = "the slew does not settle: its residual oscillation grows"
+    elif summary["settling_time_s"] is None:
+        outcome = "the slew lies inside the modulators' dead band (no settling time)"
+    else:
+        outcome = f"slew settles in {summary['settling_time_s']:.1f} s"
+    print(f"three loops closed together: {'stable' if stable else 'UNSTABLE'}; {outcome} on "
+          f"{summary['total_impulse']:.3g} {sat.unit_system.force} s")
     print(f"wrote {len(figures)} figures and results.json to {args.out}/")
     if args.show:
         open_figures(figures)

@@ -8,6 +8,7 @@ Public API::
     from statespace import plant, Station, BoomStation, discretize        # the modal state-space plant
     from statespace import frequency_response, frequency_grid, plot_bode  # its exact frequency response
     from statespace import analyze_loop, modes_needed                     # crossovers, margins, truncation
+    from statespace import analyze_sampled_loop      # margins of the discrete loop on the exact sampled plant
     from statespace import periodic_response, resonance_survey, critical_damping_ratio   # forced response
 """
 from .satellite import Satellite
@@ -26,6 +27,7 @@ __all__ += ["plant", "Station", "BoomStation", "discretize", "frequency_response
 # The analysis helpers load on first use (PEP 562): they pull in scipy.optimize, which would add
 # about 0.7 s to every `import statespace` (every command line and FMU start).
 _LAZY = {"plot_bode": ".bode", "analyze_loop": ".loop_analysis", "modes_needed": ".convergence",
+         "analyze_sampled_loop": ".sampled_loop",
          "periodic_response": ".forced_response", "resonance_survey": ".resonance",
          "critical_damping_ratio": ".resonance"}
 __all__ += list(_LAZY)

@@ -229,20 +229,26 @@ def _bending_series_entries(beta):
     return entries.reshape(beta.shape + (6,))
 
 
-def _bending_closed_entries(b):
-    """The six entries at and above `SERIES_LIMIT`, cosh-scaled, shape b.shape + (6,)."""
+def _closed_trigonometry(b):
+    """cos, sin, tanh, sech of b and the products c th, s th, c sech, s sech: the closed form's basis."""
     c, s, th = np.cos(b), np.sin(b), np.tanh(b)
     e = np.exp(-b)
     sc = 2.0 * e / (1.0 + e * e)                    # sech, underflows to 0 cleanly
+    return c, s, th, sc, c * th, s * th, c * sc, s * sc
+
+
+def _bending_closed_entries(b):
+    """The six entries at and above `SERIES_LIMIT`, cosh-scaled, shape b.shape + (6,)."""
+    c, s, th, sc, cth, sth, csc, ssc = _closed_trigonometry(b)
     denominator = sc - c                            # (1 - c ch) / ch
     b2, b3 = b**2, b**3
     values = np.empty(b.shape + (6,))
-    values[..., 0] = b3 * (c * th + s)
-    values[..., 1] = b2 * (s * th)
-    values[..., 2] = -b3 * (s * sc + th)
-    values[..., 3] = b2 * (1.0 - c * sc)
-    values[..., 4] = b * (s - c * th)
-    values[..., 5] = b * (th - s * sc)
+    values[..., 0] = b3 * (cth + s)
+    values[..., 1] = b2 * sth
+    values[..., 2] = -b3 * (ssc + th)
+    values[..., 3] = b2 * (1.0 - csc)
+    values[..., 4] = b * (s - cth)
+    values[..., 5] = b * (th - ssc)
     values /= denominator[..., None]
     return values
 
@@ -331,11 +337,8 @@ def _bending_closed_rates(b):
     cos' = -sin, sin' = cos, tanh' = sech^2, sech' = -sech tanh,
     d/dw = d/db / (4 b^3) = b^(p-3) ((p / b - den' / den) g + g') / (4 den).
     """
-    c, s, th = np.cos(b), np.sin(b), np.tanh(b)
-    e = np.exp(-b)
-    sc = 2.0 * e / (1.0 + e * e)
+    c, s, th, sc, cth, sth, csc, ssc = _closed_trigonometry(b)
     sc2 = sc * sc
-    cth, sth, csc, ssc = c * th, s * th, c * sc, s * sc
     denominator = sc - c
     g = np.stack([cth + s, sth, -(ssc + th), 1.0 - csc, s - cth, th - ssc], axis=-1)
     g_rate = np.stack([c * sc2 - sth + c, cth + s * sc2, ssc * th - csc - sc2, ssc + csc * th,
@@ -371,6 +374,60 @@ def _bending_rates(beta):
                     _bending_closed_rates(np.maximum(beta, SERIES_LIMIT)))
 
 
+def _bending_series_entries_and_rates(beta):
+    """`_bending_series_entries` and `_bending_series_rates` from one Estrin pass (the same, value for value)."""
+    result = _estrin(_RATE_EVEN, _RATE_ODD, beta.reshape(-1) ** 4)
+    denominator, rate = result[:, 6:7], result[:, 13:14]
+    entries = result[:, :6] / denominator
+    rates = result[:, 7:13] - entries * rate
+    rates /= denominator
+    return entries.reshape(beta.shape + (6,)), rates.reshape(beta.shape + (6,))
+
+
+def _bending_closed_entries_and_rates(b):
+    """`_bending_closed_entries` and `_bending_closed_rates` in one pass (the same to round-off).
+
+    Entry i is b^p g_i / den (`_bending_closed_rates`): the trigonometry, g,
+    b^p and 1 / den serve both.
+    """
+    c, s, th, sc, cth, sth, csc, ssc = _closed_trigonometry(b)
+    reciprocal = (1.0 / (sc - c))[..., None]        # 1 / den
+    g = np.stack([cth + s, sth, -(ssc + th), 1.0 - csc, s - cth, th - ssc], axis=-1)
+    b = b[..., None]
+    power = b ** _CLOSED_POWER
+    entries = g * power
+    entries *= reciprocal
+    sc2 = sc * sc
+    g_rate = np.stack([c * sc2 - sth + c, cth + s * sc2, ssc * th - csc - sc2, ssc + csc * th,
+                       c + sth - c * sc2, sc2 - csc + ssc * th], axis=-1)
+    # ((p / b - den' / den) g + g') b^(p - 3) / (4 den)
+    rates = _CLOSED_POWER / b - (s - sc * th)[..., None] * reciprocal
+    rates *= g
+    rates += g_rate
+    rates *= power
+    rates *= reciprocal / (4.0 * b**3)
+    return entries, rates
+
+
+def _bending_entries_and_rates(beta):
+    """(`_bending_entries`, `_bending_rates`) of beta in one pass, the same to round-off.
+
+    For the Newton steps of the general solver, which need K and -dK/d(omega^2)
+    at the same frequencies: one series pass and one set of trigonometric
+    functions serve both.
+    """
+    beta = np.asarray(beta, float)
+    small = beta < SERIES_LIMIT
+    if small.all():
+        return _bending_series_entries_and_rates(beta)
+    if not small.any():
+        return _bending_closed_entries_and_rates(beta)
+    series = _bending_series_entries_and_rates(np.minimum(beta, SERIES_LIMIT))
+    closed = _bending_closed_entries_and_rates(np.maximum(beta, SERIES_LIMIT))
+    small = small[..., None]
+    return np.where(small, series[0], closed[0]), np.where(small, series[1], closed[1])
+
+
 #: Below this theta = kL the torsion rates are summed as series in theta^2
 #: (the closed form's 2 theta - sin 2 theta cancels like theta^3; at 0.5 it
 #: loses a factor 6, and nine terms of the series are exact to round-off).
@@ -393,6 +450,18 @@ def _torsion_rates(theta):
     each (its series / theta^3 below `_TORSION_SERIES_LIMIT`) times (theta / sin)^2.
     """
     theta = np.asarray(theta, float)
+    return _torsion_rates_with(theta, _torsion_entries(theta))
+
+
+def _torsion_entries_and_rates(theta):
+    """(`_torsion_entries`, `_torsion_rates`) of theta, the entries computed once."""
+    theta = np.asarray(theta, float)
+    entries = _torsion_entries(theta)
+    return entries, _torsion_rates_with(theta, entries)
+
+
+def _torsion_rates_with(theta, entries):
+    """`_torsion_rates` of theta given its `_torsion_entries` (whose theta / sin theta it uses)."""
     small = (theta < _TORSION_SERIES_LIMIT)[..., None]
     if small.all():
         scaled = _horner(_TORSION_RATE_TABLE, (theta**2)[..., None])
@@ -403,7 +472,7 @@ def _torsion_rates(theta):
         below = np.minimum(theta, _TORSION_SERIES_LIMIT)
         scaled = np.where(small, _horner(_TORSION_RATE_TABLE, (below * below)[..., None]),
                           _torsion_closed_rates(np.maximum(theta, _TORSION_SERIES_LIMIT)))
-    ratio = _torsion_entries(theta)[..., 1:]
+    ratio = entries[..., 1:]
     rates = scaled * (ratio * ratio)
     rates[..., 0] = -rates[..., 0]
     return rates
@@ -890,7 +959,9 @@ def boom_assembly(boom):
     tip_inertia = np.asarray(boom.tip_inertia, float)
     if tip_inertia.shape != (3, 3) or not np.all(np.isfinite(tip_inertia)):
         raise ValueError(f"{quantity('tip_inertia')} must be a finite 3x3 array, got {boom.tip_inertia!r}")
-    if not np.allclose(tip_inertia, tip_inertia.T, rtol=1e-12, atol=1e-14 * np.abs(tip_inertia).max()):
+    # np.allclose(tip_inertia, tip_inertia.T, rtol=1e-12, atol=1e-14 max|J|) of a finite array, written out
+    transposed = np.abs(tip_inertia.T)
+    if not np.all(np.abs(tip_inertia - tip_inertia.T) <= 1e-14 * transposed.max() + 1e-12 * transposed):
         raise ValueError(f"{quantity('tip_inertia')} must be symmetric, got {boom.tip_inertia!r}")
     tip_inertia = _read_only(0.5 * (tip_inertia + tip_inertia.T))
 
@@ -920,8 +991,8 @@ def boom_assembly(boom):
     # tip body, centre of mass at the tip point: no translation-rotation coupling
     translation = np.array([_U_E, tip["u_1"], tip["u_2"]])
     rotation = np.array([theta_e_tip, tip["theta_1"], tip["theta_2"]])
-    mass[np.ix_(translation, translation)] += tip_mass * np.eye(3)
-    mass[np.ix_(rotation, rotation)] += tip_inertia
+    mass[translation, translation] += tip_mass                      # tip_mass I3 on the translations
+    mass[rotation[:, None], rotation[None, :]] += tip_inertia
     mass = _read_only(mass)
     members = tuple(members)
     return BoomAssembly(label, length, rho, ei, gj, rho_ip, tip_mass, tip_inertia, names, mass, members,

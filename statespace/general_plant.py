@@ -31,7 +31,8 @@ Signals (the satellite's unit system; see `general_signals`):
   then the stations' (`BoomStation`).
 """
 
-__all__ = ["general_plant", "general_signals", "BoomStation", "rigid_body_compliance"]
+__all__ = ["general_plant", "general_signals", "BoomStation", "rigid_body_compliance", "axis_inertias",
+           "first_torque_frequency"]
 
 import math
 import numbers
@@ -48,11 +49,12 @@ from .validation import count_at_least, positive_number
 
 AXES = ("x", "y", "z")
 _STATION_QUANTITIES = {
-    # quantity -> (output suffixes, kind, description)
-    "deflection": (("_1", "_2"), "length", "elastic deflection from the body-fixed line along a1 | a2"),
-    "bending_moment": (("_1", "_2"), "moment", "bending moment EI_1 u_1'' | EI_2 u_2''"),
-    "twist": (("",), "angle", "twist of the cross-section from the root's rotation about the boom"),
-    "torsional_moment": (("",), "moment", "torsional moment GJ phi'"),
+    # quantity -> (output suffixes, kind, description of each output)
+    "deflection": (("_1", "_2"), "length", ("elastic deflection from the body-fixed line along a1",
+                                            "elastic deflection from the body-fixed line along a2")),
+    "bending_moment": (("_1", "_2"), "moment", ("bending moment EI_1 u_1''", "bending moment EI_2 u_2''")),
+    "twist": (("",), "angle", ("elastic twist of the cross-section from the root's rotation about the boom",)),
+    "torsional_moment": (("",), "moment", ("torsional moment GJ phi'",)),
 }
 
 
@@ -131,9 +133,8 @@ def general_signals(satellite, stations=()):
         if not boom.torsionally_rigid:
             outputs[f"{boom.name}_root_torque"] = ("moment", f"torsional moment GJ phi' at the root of {boom.name}")
     for station in stations:
-        suffixes, kind, what = _STATION_QUANTITIES[station.quantity]
-        for suffix, output in zip(suffixes, station.outputs):
-            part = what.split(" | ")[int(suffix[-1]) - 1] if suffix else what
+        _, kind, descriptions = _STATION_QUANTITIES[station.quantity]
+        for part, output in zip(descriptions, station.outputs):
             outputs[output] = (kind, f"{part} of {station.boom} at {station.distance:g} "
                                      f"{satellite.unit_system.length} from its root")
     return inputs, outputs
@@ -158,6 +159,10 @@ def _check_stations(satellite, stations):
         if station.boom not in booms:
             raise ValueError(f"station {station.name!r}: boom must be one of {list(booms)}, got {station.boom!r}")
         boom = booms[station.boom]
+        if boom.torsionally_rigid and station.quantity in ("twist", "torsional_moment"):
+            raise ValueError(f"station {station.name!r}: boom {boom.name!r} is torsionally rigid (no "
+                             f"torsional_stiffness): its twist is the root's and its torsional moment is not "
+                             f"modelled; quantity must be 'deflection' or 'bending_moment'")
         slack = 1e-12 * boom.length
         if not -slack <= station.distance <= boom.length + slack:
             raise ValueError(f"station {station.name!r}: distance = {station.distance!r} is off boom "
@@ -307,8 +312,8 @@ def general_plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_corre
         Extra outputs along the booms.
     reference_modes : int, optional
         Modes summed for the static correction, more than the kept ones
-        and at most `statespace.limits.MAX_MODE_SET`; default 1000 or the
-        most the general solver takes for this satellite.
+        and at most `statespace.limits.MAX_MODE_SET`; default 1000 (or the
+        most the general solver takes for this satellite, if fewer).
     name : str
 
     Returns
@@ -334,7 +339,7 @@ def general_plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_corre
     zeta = check_damping(zeta, count)
     if static_correction:
         if reference_modes is None:
-            reference_modes = max(count + 1, min(1000, _most_modes(satellite)))
+            reference_modes = min(1000, _most_modes(satellite))
         reference_modes = count_at_least("reference_modes", reference_modes, count + 1,
                                          f"modes summed for the static correction, more than the "
                                          f"{count} kept", maximum=MAX_MODE_SET)
@@ -399,3 +404,34 @@ def rigid_body_compliance(satellite):
         -(this) / w^2.  Rows and columns (translation x, y, z, rotation x, y, z).
     """
     return np.linalg.inv(np.asarray(satellite.rigid_mass_matrix, float))
+
+
+def axis_inertias(satellite):
+    """The rigid inertia each body axis sees about the centre of mass, 1 / (J^-1)_ii, shape (3,).
+
+    The attitude response about axis i to a torque about i, far below the
+    first flexible mode, is -(J^-1)_ii / w^2: a single-axis design uses this
+    inertia (slug ft^2 | kg m^2).
+    """
+    return 1.0 / np.diag(np.linalg.inv(np.asarray(satellite.inertia_about_centre_of_mass, float)))
+
+
+def first_torque_frequency(satellite, modes=20):
+    """The lowest flexible frequency (rad/s) that a body torque excites and the attitude sees.
+
+    A symmetric satellite's lowest modes may leave the body still (ATS-D's
+    first, symmetric mode): they do not bound an attitude loop's bandwidth.
+    Searched among the first `modes` flexible modes; ValueError if none.
+    """
+    g = general_plant(satellite, modes=modes)
+    attitude = [g.output_labels.index(f"attitude_{a}") for a in AXES]
+    torque = [g.input_labels.index(f"torque_{a}") for a in AXES]
+    c = np.asarray(g.C, float)[attitude][:, 0::2]                  # (3, blocks)
+    b = np.asarray(g.B, float)[1::2][:, torque]                    # (blocks, 3)
+    residue = np.abs(c.T[:, :, None] * b[:, None, :]).max(axis=(1, 2))
+    omega = np.sqrt(-np.asarray(g.A, float)[1::2, 0::2].diagonal())
+    coupled = (omega > 0) & (residue > 1e-12 * residue.max())
+    if not np.any(coupled):
+        raise ValueError(f"none of the first {modes} flexible modes of {satellite.name!r} is excited by a body "
+                         f"torque")
+    return float(omega[coupled].min())

@@ -89,6 +89,8 @@ class LoopAnalysis:
         radians per rad/s (inf if none).
     sensitivity_peak : float
         max |1 / (1 + L)| and `sensitivity_peak_omega` where it occurs.
+    complementary_sensitivity_peak : float
+        max |L / (1 + L)| and `complementary_sensitivity_peak_omega` where it occurs.
     modal_margins : tuple of ModalMargin
     closed_loop_stable : bool
         From the eigenvalues of the closed-loop state matrix.
@@ -105,6 +107,8 @@ class LoopAnalysis:
     sensitivity_peak_omega: float
     modal_margins: tuple
     closed_loop_stable: bool
+    complementary_sensitivity_peak: float = np.nan
+    complementary_sensitivity_peak_omega: float = np.nan
 
 
 def _wrap_deg(phase_rad):
@@ -165,8 +169,8 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     """
     if isinstance(plant_system, control.StateSpace) and not control.isctime(plant_system, strict=True):
         raise ValueError(f"plant_system is discrete-time (dt = {plant_system.dt!r} s): analyze_loop takes "
-                         f"the continuous plant and controller; margins of the sampled loop are not "
-                         f"available yet")
+                         f"the continuous plant and controller; for the sampled loop give the continuous "
+                         f"plant and a discrete controller to statespace.sampled_loop.analyze_sampled_loop")
     check_modal_plant(plant_system, "plant_system")
     if not isinstance(controller, control.LTI) or not control.isctime(controller) \
             or controller.ninputs != 1 or controller.noutputs != 1:
@@ -175,7 +179,7 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     i = check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
     if omega is None:
-        base = frequency_grid(plant_system, band, points=4000)
+        base = frequency_grid(pair, band, points=4000)
         omega = check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])), limit=None)
     else:
         omega = check_frequencies(omega)
@@ -184,6 +188,14 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
         w = np.atleast_1d(np.asarray(w, float))
         return evaluate(pair, w)[0, 0] * np.asarray(controller(1j * w)).reshape(-1)
 
+    closed = control.feedback(_coupled_blocks(pair) * controller, 1)
+    poles = np.linalg.eigvals(control.ss(closed).A)
+    w_n, _ = modal_parameters(plant_system)
+    return _analysis(loop_at, omega, w_n[w_n > 0], bool(np.all(poles.real < 0)))
+
+
+def _analysis(loop_at, omega, modal_frequencies, stable):
+    """Every crossover and margin of the loop `loop_at` (rad/s -> complex array), bracketed on `omega`."""
     loop = loop_at(omega)
     magnitude = np.abs(loop)
 
@@ -211,24 +223,22 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     delays = [np.radians((c.phase_deg + 180.0) % 360.0) / c.omega_rad_s for c in gain_crossovers]
     dm = min(delays, default=np.inf)
 
-    sensitivity = 1 / np.abs(1 + loop)
-    k = int(np.argmax(sensitivity))
-    peak_w, peak = omega[k], sensitivity[k]
-    if 0 < k < omega.size - 1:
-        result = minimize_scalar(lambda x: -1 / abs(1 + loop_at(x)[0]), bounds=(omega[k - 1], omega[k + 1]),
-                                 method="bounded", options={"xatol": 1e-12 * omega[k]})
-        if -result.fun > peak:
-            peak_w, peak = float(result.x), float(-result.fun)
+    def peak_of(function):
+        values = function(loop)
+        k = int(np.argmax(values))
+        peak_w, peak = omega[k], values[k]
+        if 0 < k < omega.size - 1:
+            result = minimize_scalar(lambda x: -function(loop_at(x))[0], bounds=(omega[k - 1], omega[k + 1]),
+                                     method="bounded", options={"xatol": 1e-12 * omega[k]})
+            if -result.fun > peak:
+                peak_w, peak = float(result.x), float(-result.fun)
+        return float(peak), float(peak_w)
 
-    w_n, _ = modal_parameters(plant_system)
-    flexible = w_n[w_n > 0]
-    at_modes = loop_at(flexible) if flexible.size else np.zeros(0, complex)
-    modal = tuple(ModalMargin(n + 1, float(flexible[n]), float(20 * np.log10(abs(at_modes[n]))),
+    peak, peak_w = peak_of(lambda value: 1 / np.abs(1 + value))
+    complementary, complementary_w = peak_of(lambda value: np.abs(value / (1 + value)))
+    at_modes = loop_at(modal_frequencies) if modal_frequencies.size else np.zeros(0, complex)
+    modal = tuple(ModalMargin(n + 1, float(modal_frequencies[n]), float(20 * np.log10(abs(at_modes[n]))),
                               _wrap_deg(np.angle(at_modes[n])), float(abs(1 + at_modes[n])))
-                  for n in range(flexible.size))
-
-    closed = control.feedback(_coupled_blocks(pair) * controller, 1)
-    poles = np.linalg.eigvals(control.ss(closed).A)
-    stable = bool(np.all(poles.real < 0))
+                  for n in range(modal_frequencies.size))
     return LoopAnalysis(omega, loop, tuple(gain_crossovers), tuple(phase_crossovers), float(gm), float(pm),
-                        float(dm), float(peak), float(peak_w), modal, stable)
+                        float(dm), peak, peak_w, modal, stable, complementary, complementary_w)

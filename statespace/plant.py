@@ -165,7 +165,7 @@ def _input_columns(modes):
 
 
 def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=False,
-          stations=(), reference_modes=1000, name="plant"):
+          stations=(), reference_modes=None, name="plant"):
     """The truncated modal model of `satellite` as a `control.StateSpace`.
 
     Parameters
@@ -188,9 +188,9 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
     stations : sequence of Station
         Extra outputs, at most `statespace.limits.MAX_STATIONS`, with
         distinct names, each on the satellite.
-    reference_modes : int
+    reference_modes : int, optional
         Modes summed for the static correction, more than `modes` and at
-        most `statespace.limits.MAX_MODE_SET` (10,000).
+        most `statespace.limits.MAX_MODE_SET` (10,000); default 1000.
     name : str
         System name (for `control.interconnect`).
 
@@ -216,8 +216,10 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
         from .general_plant import general_plant
         return general_plant(satellite, modes=modes, zeta=zeta, omega_max=omega_max,
                              static_correction=static_correction, stations=stations,
-                             reference_modes=None if reference_modes == 1000 else reference_modes, name=name)
+                             reference_modes=reference_modes, name=name)
     check_satellite(satellite)
+    if reference_modes is None:
+        reference_modes = 1000
     if not isinstance(static_correction, (bool, np.bool_)):
         raise ValueError(f"static_correction must be True or False, got {static_correction!r}")
     if not isinstance(name, str) or not name:

@@ -8,7 +8,10 @@
   its only parameters, with --modes and --zeta as start values;
 - co-simulated with fmpy, a piecewise-constant input on several inputs
   gives every output of python-control's own exact discretization of the
-  same plant (`statespace.discretize`) to 1e-10 relative; n_modes and zeta
+  same plant (`statespace.discretize`) to 1e-10 relative, for three
+  general satellites (the science satellite, examples/sail_cross.toml: a
+  symmetric cross whose modes come in repeated pairs, and
+  examples/four_booms_3d.toml: four unequal booms in 3-D); n_modes and zeta
   set through FMI change the plant accordingly; bad values give fmi2Error
   naming the parameter, never fmi2Fatal;
 - a paper-schema file gives the paper's plant FMU whose satellite
@@ -40,6 +43,9 @@ from statespace.signals import SATELLITE_QUANTITIES, unit_of_kind  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "examples" / "science_satellite.toml"
+#: the general satellites whose plant FMU is checked against python-control: fixture parameter -> file
+GENERAL_EXAMPLES = {"science": EXAMPLE, "sail_cross": REPO / "examples" / "sail_cross.toml",
+                    "four_booms": REPO / "examples" / "four_booms_3d.toml"}
 MODES, ZETA = 6, 2e-3
 FMI_ERROR = 3
 DT = 0.5
@@ -55,19 +61,39 @@ def run_build(*arguments):
 
 
 @pytest.fixture(scope="module")
-def general(tmp_path_factory):
-    """(LoadedFmu, the satellite as read from the file it was built from): one build per module."""
-    folder = tmp_path_factory.mktemp("general_fmu")
-    source = folder / "science_satellite.toml"
-    shutil.copyfile(EXAMPLE, source)            # the file as built: the reference reads the same
-    result = run_build("--out", str(folder / "out"), "--satellite", str(source), "--modes", str(MODES),
-                       "--zeta", repr(ZETA))
-    assert result.returncode == 0, result.stderr
-    assert sorted(Path(line).name for line in result.stdout.split()) == \
-        ["flexsat_controller.fmu", "flexsat_plant.fmu", "flexsat_thruster.fmu"]
-    loaded = open_fmu(folder / "out" / "flexsat_plant.fmu")
-    yield loaded, Satellite.from_toml(source)
-    loaded.close()
+def general_builds(tmp_path_factory):
+    """name of GENERAL_EXAMPLES -> (LoadedFmu, the satellite as read from the file it was built from):
+    each built on first use, once per module."""
+    built = {}
+
+    def get(name):
+        if name not in built:
+            folder = tmp_path_factory.mktemp(f"general_fmu_{name}")
+            source = folder / GENERAL_EXAMPLES[name].name
+            shutil.copyfile(GENERAL_EXAMPLES[name], source)     # the file as built: the reference reads the same
+            result = run_build("--out", str(folder / "out"), "--satellite", str(source), "--modes", str(MODES),
+                               "--zeta", repr(ZETA))
+            assert result.returncode == 0, result.stderr
+            assert sorted(Path(line).name for line in result.stdout.split()) == \
+                ["flexsat_controller.fmu", "flexsat_plant.fmu", "flexsat_thruster.fmu"]
+            built[name] = open_fmu(folder / "out" / "flexsat_plant.fmu"), Satellite.from_toml(source)
+        return built[name]
+
+    yield get
+    for loaded, _ in built.values():
+        loaded.close()
+
+
+@pytest.fixture(scope="module")
+def general(general_builds):
+    """The science satellite's plant FMU: (LoadedFmu, the satellite as read from the file it was built from)."""
+    return general_builds("science")
+
+
+@pytest.fixture(scope="module", params=list(GENERAL_EXAMPLES))
+def any_general(request, general_builds):
+    """Each general satellite's plant FMU in turn (the science satellite's is `general`'s)."""
+    return general_builds(request.param)
 
 
 @pytest.fixture(scope="module")
@@ -165,12 +191,13 @@ def test_general_plant_fmu_variables_are_the_three_axis_signals(general):
     assert all(u.dependencies == [] for u in md.initialUnknowns)
 
 
-def test_general_plant_fmu_matches_python_control_on_every_output(general):
-    fmu, satellite = general
-    names = ["torque_x", "torque_z", "force_y", "roll_plus_a", "yaw_minus_b", "magnetometer_tip_z"]
+def test_general_plant_fmu_matches_python_control_on_every_output(any_general):
+    fmu, satellite = any_general
+    inputs, _ = general_signals(satellite)
+    names = ["torque_x", "torque_z", "force_y", "roll_plus_a", "yaw_minus_b"]
+    names += [name for name in list(inputs)[-1:] if name not in names]     # the science satellite's boom thruster
     steps = 200
     u = piecewise_constant(names, steps)
-    inputs, _ = general_signals(satellite)
     full = np.zeros((steps, len(inputs)))
     for k, name in enumerate(names):
         full[:, list(inputs).index(name)] = u[:, k]

@@ -286,3 +286,78 @@ def test_example_thrusters_are_inputs_in_file_order():
     sat = Satellite.from_toml("examples/science_satellite.toml")
     g = plant(sat, modes=2)
     assert g.input_labels[6:] == [t.name for t in sat.thrusters]
+
+
+def _finite_element_rows(sat, fe):
+    """Output rows and input columns of the finite-element modes (rigid first), from its nodal values."""
+    from statespace.finite_element import hermite_shape_functions
+    system = fe.system
+    n = system.elements_per_boom
+    vectors = np.hstack([fe.rigid_vectors, fe.vectors])
+    body = vectors[:6]
+    rows = {f"attitude_{a}": body[3 + i] for i, a in enumerate("xyz")}
+    rows |= {f"translation_{a}": body[i] for i, a in enumerate("xyz")}
+    columns = {f"torque_{a}": body[3 + i] for i, a in enumerate("xyz")}
+    columns |= {f"force_{a}": body[i] for i, a in enumerate("xyz")}
+    for t in sat.thrusters:
+        if t.boom is None:
+            d = np.asarray(t.direction, float)
+            columns[t.name] = d @ body[:3] + np.cross(np.asarray(t.position, float), d) @ body[3:]
+    for k, boom in enumerate(sat.booms):
+        full = system._ties[k] @ vectors
+        axial, nodes = full[0], full[1:].reshape(n + 1, 6, -1)
+        length, h = boom.length, boom.length / n
+        u1, u1x, u2, u2x, _, phix = (nodes[:, j] for j in range(6))
+        # elastic tip deflection: the tip minus the line clamped at the root
+        rows[f"{boom.name}_tip_deflection_1"] = u1[-1] - u1[0] - length * u1x[0]
+        rows[f"{boom.name}_tip_deflection_2"] = u2[-1] - u2[0] - length * u2x[0]
+        _, _, curvature = hermite_shape_functions(np.array([0.0]), h)
+        ei = boom.bending_stiffness
+        rows[f"{boom.name}_root_moment_1"] = ei[0] * (curvature[0] @ np.array([u1[0], u1x[0], u1[1], u1x[1]]))
+        rows[f"{boom.name}_root_moment_2"] = ei[1] * (curvature[0] @ np.array([u2[0], u2x[0], u2[1], u2x[1]]))
+        if not boom.torsionally_rigid:
+            rows[f"{boom.name}_root_torque"] = boom.torsional_stiffness * phix[0]
+        for t in sat.thrusters:
+            if t.boom == boom.name:
+                j = int(round(t.distance / h))
+                local = np.asarray(boom.axes) @ np.asarray(t.direction, float)
+                columns[t.name] = local @ np.array([axial, u1[j], u2[j]])
+    return rows, columns
+
+
+def test_every_output_and_input_matches_the_finite_element_model():
+    # the finite-element modes share no code with the exact plant; root moments converge as h^2
+    # (element curvature at a node), the rest much faster
+    sat = Satellite.from_toml("examples/science_satellite.toml")
+    count, zeta = 10, 1e-3
+    g = plant(sat, modes=count, zeta=zeta)
+    fe = general_finite_element_modes(sat, count, elements_per_boom=100)
+    rows, columns = _finite_element_rows(sat, fe)
+    exact = np.sqrt(-g.A[1::2, 0::2].diagonal()[6:])
+    distinct = exact[np.concatenate([[True], np.diff(exact) > 1e-6 * exact[1:]])]
+    omega = np.concatenate([[0.3 * distinct[0]], np.sqrt(distinct[1:] * distinct[:-1])])
+    outputs = [o for o in g.output_labels if o in rows]
+    inputs = [i for i in g.input_labels if i in columns]
+    assert len(inputs) == len(g.input_labels) and len(outputs) == len(g.output_labels) - 3      # not the rates
+    stiffness = np.concatenate([np.zeros(6), fe.omega_rad_s**2])
+    damping = np.concatenate([np.zeros(6), 2 * zeta * fe.omega_rad_s])
+    r = np.array([rows[o] for o in outputs])
+    b = np.array([columns[i] for i in inputs])
+    response = evaluate(g[outputs, inputs], omega)
+    for k, w in enumerate(omega):
+        reference = (r / (stiffness - w**2 + 1j * damping * w)) @ b.T
+        for o, output in enumerate(outputs):
+            scale = np.abs(reference[o]).max()
+            tolerance = 5e-4 if "root_moment" in output else 1e-6       # root moments: 2.1e-4 measured
+            assert np.abs(response[o, :, k] - reference[o]).max() <= tolerance * scale, (output, w)
+
+
+def test_twist_stations_on_a_torsionally_rigid_boom_are_refused():
+    with pytest.raises(ValueError, match="torsionally rigid"):
+        plant(_hand_satellite(), modes=2, stations=[BoomStation("t", "mast", 1.0, "twist")])
+
+
+def test_station_descriptions_name_each_direction_and_the_unit():
+    _, outputs = general_signals(_hand_satellite(), [BoomStation("s", "mast", 1.5, "deflection")])
+    assert outputs["s_1"][1] == "elastic deflection from the body-fixed line along a1 of mast at 1.5 m from its root"
+    assert outputs["s_2"][1] == "elastic deflection from the body-fixed line along a2 of mast at 1.5 m from its root"

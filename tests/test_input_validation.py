@@ -137,7 +137,7 @@ G = plant(ATS_D, modes=4)
     (lambda: frequency_grid(G, points=2.5), "points must be an integer"),
     (lambda: analyze_loop(G, "pd"), "controller must be a continuous-time SISO"),
     (lambda: analyze_loop(G, G[0, 0] * 0 + 1, output="tip"), "output 'tip' is not an output"),
-    (lambda: analyze_loop(discretize(G, 0.1), G[0, 0]), "discrete-time .* not available yet"),
+    (lambda: analyze_loop(discretize(G, 0.1), G[0, 0]), "discrete-time .*analyze_sampled_loop"),
     (lambda: critical_damping_ratio(ATS_D, -1.0), "buckling_moment = -1.0 is out of range"),
     (lambda: modes_needed(ATS_D, "attitude", "torque", "band"), "band must be \\(low, high\\)"),
     (lambda: natural_modes("ATS-D", 4), "satellite must be a statespace.Satellite"),

@@ -17,9 +17,11 @@
   satellite, bad names, booms, distances and clashes are one-line errors
   naming --station, before any work.
 
-Two FMUs, built once per module: examples/four_booms_3d.toml (by the
-documented command, with stations) and examples/science_satellite.toml (a
-torsion boom, thrusters on the body and on a boom; by `build_native_fmu`).
+Three FMUs, built once per module: examples/four_booms_3d.toml (by the
+documented command, with stations), examples/science_satellite.toml (a
+torsion boom, thrusters on the body and on a boom; by `build_native_fmu`)
+and examples/sail_cross.toml (a symmetric cross of four booms, whose modes
+come in repeated pairs; by `build_native_fmu`, with a station).
 """
 
 import os
@@ -55,10 +57,12 @@ MODES = 6
 ZETA = 2e-3
 FOUR_BOOMS = REPO / "examples" / "four_booms_3d.toml"
 SCIENCE = REPO / "examples" / "science_satellite.toml"
+SAIL_CROSS = REPO / "examples" / "sail_cross.toml"
 FOUR_BOOMS_STATIONS = (BoomStation("a_mid", "a", 3.0, "deflection"),
                        BoomStation("c_torque", "c", 2.5, "torsional_moment"))
 SCIENCE_STATIONS = (BoomStation("mag_twist", "magnetometer", 12.0, "twist"),
                     BoomStation("antenna_moment", "antenna_plus_y", 4.0, "bending_moment"))
+SAIL_CROSS_STATIONS = (BoomStation("sail_mid", "boom_plus_y", 5.0, "deflection"),)
 
 
 class Built:
@@ -105,7 +109,19 @@ def science(tmp_path_factory):
     return Built(path, satellite, SCIENCE_STATIONS, tmp_path_factory.mktemp("unzipped"))
 
 
-@pytest.fixture(params=["four_booms", "science"])
+@pytest.fixture(scope="module")
+def sail_cross(tmp_path_factory):
+    """sail_cross.toml (four identical booms in a cross: repeated frequencies), 6 modes, a station: by
+    build_native_fmu."""
+    if CC is None:
+        missing_tool("no C compiler (cc): the native FMU is compiled at build time")
+    satellite = Satellite.from_toml(SAIL_CROSS)
+    path = build_native_fmu(satellite, modes=MODES, zeta=ZETA, out_dir=tmp_path_factory.mktemp("native_sail_cross"),
+                            stations=SAIL_CROSS_STATIONS, name="flexsat_native_sail_cross")
+    return Built(path, satellite, SAIL_CROSS_STATIONS, tmp_path_factory.mktemp("unzipped"))
+
+
+@pytest.fixture(params=["four_booms", "science", "sail_cross"])
 def built(request):
     return request.getfixturevalue(request.param)
 
@@ -235,6 +251,13 @@ def test_co_simulation_matches_python_control(built, open_instance, dt, steps):
     errors = np.max(np.abs(result - reference), axis=1) / scale
     worst = int(np.argmax(errors))
     assert errors[worst] < 1e-10, (built.outputs[worst], errors[worst])
+
+
+def test_the_sail_cross_keeps_a_repeated_pair_of_frequencies(sail_cross):
+    """The symmetric cross's FMU has two flexible blocks of one frequency (which it steps as any other)."""
+    from statespace.plant import modal_parameters
+    omega = np.sort(modal_parameters(sail_cross.plant)[0][6:])
+    assert np.any(np.diff(omega) <= 1e-9 * omega[-1]), omega
 
 
 def test_model_exchange_derivatives_and_outputs_are_the_plant_at_a_state(built, open_instance):

@@ -633,3 +633,10 @@ def test_package_exports_the_three_axis_names():
         assert getattr(controllers, name) is getattr(
             controllers.three_axis if name in controllers.three_axis.__all__ else controllers.thruster_selection,
             name)
+
+
+def test_a_non_finite_measurement_is_a_named_error():
+    from controllers.three_axis import ThreeAxisController, discrete_three_axis, three_axis_pd
+    block = ThreeAxisController(discrete_three_axis(three_axis_pd([1.0, 2.0, 3.0], 0.1), 0.5))
+    with pytest.raises(ValueError, match="attitude_y"):
+        block.step(0.5, {"attitude_x": 0.0, "attitude_y": float("nan"), "attitude_z": 0.0})

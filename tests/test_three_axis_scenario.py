@@ -87,3 +87,25 @@ def test_a_paper_schema_file_is_refused_with_a_pointer(tmp_path):
 def test_help():
     result = run("--help")
     assert result.returncode == 0 and "--slew" in result.stdout
+
+
+def test_the_sampled_margins_predict_what_the_slew_does(tmp_path):
+    # with one sample of computation delay the yaw loop's sampled margins go negative; the slew flown
+    # on thrusters then does not settle: two independent verdicts (frequency response, time run)
+    result = run("--out", str(tmp_path), "--modes", "8", "--seconds", "200", "--computation-delay")
+    assert result.returncode == 0, result.stderr
+    doc = json.loads((tmp_path / "results.json").read_text())
+    sampled = doc["design"]["sampled_axes"]
+    unstable = [a for a, axis in sampled.items() if not axis["closed_loop_stable"]]
+    assert unstable and not doc["design"]["sampled_loops_stable"]
+    assert doc["slew"]["residual_oscillation_growing"]
+    assert "unstable" in result.stdout
+    # and without the delay every sampled loop is stable and the slew settles (the module's run)
+
+
+def test_without_delay_the_sampled_loops_are_stable(results):
+    doc, _ = results
+    assert doc["design"]["sampled_loops_stable"]
+    assert not doc["slew"]["residual_oscillation_growing"]
+    for axis in doc["design"]["sampled_axes"].values():
+        assert axis["phase_margin_deg"] > 0 and axis["delay_margin_s"] > 0

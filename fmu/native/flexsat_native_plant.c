@@ -76,6 +76,9 @@
 #define NU FLEXSAT_N_INPUTS
 #define NY FLEXSAT_N_OUTPUTS
 #define NC FLEXSAT_N_REAL_CONSTANTS
+/* NB and NY rounded up to a multiple of 4: the per-step loops run over whole vectors (zero padding) */
+#define NBP ((NB + 3) / 4 * 4)
+#define NYP ((NY + 3) / 4 * 4)
 
 #define INSTANCE_MAGIC 0x464c5853u  /* "FLXS" */
 #define STATE_MAGIC 0x464c5854u     /* "FLXT" */
@@ -133,14 +136,22 @@ typedef struct {
     int log_errors;          /* category logStatusError (on unless turned off) */
     int log_calls;           /* category logCalls */
     Dynamic d;
-    /* exact zero-order hold of the last step size and zeta */
+    /* exact zero-order hold of the last step size and zeta, laid out for loops over the blocks j
+     * (contiguous in j, zero past NB): the step is a few vector loops */
     int cache_valid;
     double cache_h;
     double cache_zeta;
-    double phi[NB][4];       /* Phi_11, Phi_12, Phi_21, Phi_22 */
-    double gamma_b_q[NB][NU];  /* Gamma_1 b_j */
-    double gamma_b_v[NB][NU];  /* Gamma_2 b_j */
-    double x_next[NX];       /* the states after a step, taken only if all are finite */
+    double phi11[NBP], phi12[NBP], phi21[NBP], phi22[NBP];
+    double gamma_b_q[NU][NBP];   /* Gamma_1 b_j: [i][j] = Gamma_1 of block j times b_ji */
+    double gamma_b_v[NU][NBP];   /* Gamma_2 b_j */
+    double q_next[NBP], v_next[NBP];  /* the states after a step, taken only if all are finite */
+    double x_next[NX];       /* interleaved, for the message naming a state that is not finite */
+    /* the output gains C, transposed: [j][k] = C[k][2j] (positions), C[k][2j + 1] (velocities), zero
+     * past NY; every output at once is then a loop over the blocks of vector updates over the outputs */
+    double c_position_t[NB][NYP];
+    double c_velocity_t[NB][NYP];
+    int velocity_gains[NYP / 4];  /* is any velocity gain of outputs 4 c .. 4 c + 3 not zero? */
+    double y[NYP];           /* every output, computed by fmi2GetReal when it reads several */
 } Instance;
 
 /* -- logging ------------------------------------------------------------------ */
@@ -284,6 +295,73 @@ static double output(const Instance *s, int k) {
     return y;
 }
 
+/* Every output into s->y, with for each output k the same sums as output(s, k): y_k = 0, then
+ * y_k += C[k][2j] q_j + C[k][2j + 1] dq_j for j = 0, 1, ... in that order, so the same values to the bit.
+ * Eight outputs at a time (the transposed gains, contiguous in k), in independent accumulators; for a
+ * group of outputs whose velocity gains are all zero (usually all but the rates) the term is C[k][2j] q_j
+ * alone: dropping the product 0 dq_j (+-0, the states are finite) changes no sum, since (rounding to
+ * nearest) a sum that starts at +0 is never -0 and adding +-0 to anything else leaves it unchanged. */
+#define OUTPUT_TERM(n) (cq[n] * q + cv[n] * v)
+#define POSITION_TERM(n) (cq[n] * q)
+static void all_outputs(Instance *s) {
+    int c = 0, j;
+    for (; c + 8 <= NYP; c += 8) {
+        double y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0, y4 = 0.0, y5 = 0.0, y6 = 0.0, y7 = 0.0;
+        if (s->velocity_gains[c / 4] || s->velocity_gains[c / 4 + 1]) {
+            for (j = 0; j < NB; j++) {
+                const double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
+                const double *cq = s->c_position_t[j] + c, *cv = s->c_velocity_t[j] + c;
+                y0 += OUTPUT_TERM(0); y1 += OUTPUT_TERM(1); y2 += OUTPUT_TERM(2); y3 += OUTPUT_TERM(3);
+                y4 += OUTPUT_TERM(4); y5 += OUTPUT_TERM(5); y6 += OUTPUT_TERM(6); y7 += OUTPUT_TERM(7);
+            }
+        } else {
+            for (j = 0; j < NB; j++) {
+                const double q = s->d.x[2 * j];
+                const double *cq = s->c_position_t[j] + c;
+                y0 += POSITION_TERM(0); y1 += POSITION_TERM(1); y2 += POSITION_TERM(2); y3 += POSITION_TERM(3);
+                y4 += POSITION_TERM(4); y5 += POSITION_TERM(5); y6 += POSITION_TERM(6); y7 += POSITION_TERM(7);
+            }
+        }
+        s->y[c] = y0; s->y[c + 1] = y1; s->y[c + 2] = y2; s->y[c + 3] = y3;
+        s->y[c + 4] = y4; s->y[c + 5] = y5; s->y[c + 6] = y6; s->y[c + 7] = y7;
+    }
+    if (c < NYP) {           /* the last four (NYP is a multiple of 4) */
+        double y0 = 0.0, y1 = 0.0, y2 = 0.0, y3 = 0.0;
+        if (s->velocity_gains[c / 4]) {
+            for (j = 0; j < NB; j++) {
+                const double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
+                const double *cq = s->c_position_t[j] + c, *cv = s->c_velocity_t[j] + c;
+                y0 += OUTPUT_TERM(0); y1 += OUTPUT_TERM(1); y2 += OUTPUT_TERM(2); y3 += OUTPUT_TERM(3);
+            }
+        } else {
+            for (j = 0; j < NB; j++) {
+                const double q = s->d.x[2 * j];
+                const double *cq = s->c_position_t[j] + c;
+                y0 += POSITION_TERM(0); y1 += POSITION_TERM(1); y2 += POSITION_TERM(2); y3 += POSITION_TERM(3);
+            }
+        }
+        s->y[c] = y0; s->y[c + 1] = y1; s->y[c + 2] = y2; s->y[c + 3] = y3;
+    }
+}
+#undef OUTPUT_TERM
+#undef POSITION_TERM
+
+/* The transposed output gains and the zero padding of the step's factors (once per instance: the
+ * importer's allocateMemory zeroes, but this does not rely on it). */
+static void set_layout(Instance *s) {
+    int i, j, k;
+    for (i = 0; i < NU; i++)
+        for (j = NB; j < NBP; j++) s->gamma_b_q[i][j] = s->gamma_b_v[i][j] = 0.0;
+    for (j = NB; j < NBP; j++) s->phi11[j] = s->phi12[j] = s->phi21[j] = s->phi22[j] = 0.0;
+    for (k = 0; k < NYP / 4; k++) s->velocity_gains[k] = 0;
+    for (j = 0; j < NB; j++)
+        for (k = 0; k < NYP; k++) {
+            s->c_position_t[j][k] = k < NY ? flexsat_c_position[k][j] : 0.0;
+            s->c_velocity_t[j][k] = k < NY ? flexsat_c_velocity[k][j] : 0.0;
+            if (s->c_velocity_t[j][k] != 0.0) s->velocity_gains[k / 4] = 1;
+        }
+}
+
 static double generalized_force(const Instance *s, int j) {
     double f = 0.0;
     int i;
@@ -325,7 +403,7 @@ static int compute_zoh(Instance *s, double h) {
     int j, i, finite;
     for (j = 0; j < NB; j++) {
         double w = flexsat_omega[j];
-        double *phi = s->phi[j];
+        double phi[4];           /* Phi_11, Phi_12, Phi_21, Phi_22 */
         double gamma_q, gamma_v;
         if (w == 0.0) {
             phi[0] = 1.0; phi[1] = h; phi[2] = 0.0; phi[3] = 1.0;
@@ -350,11 +428,12 @@ static int compute_zoh(Instance *s, double h) {
             gamma_q = one_minus_phi11 / (w * w);
             gamma_v = phi[1];
         }
+        s->phi11[j] = phi[0]; s->phi12[j] = phi[1]; s->phi21[j] = phi[2]; s->phi22[j] = phi[3];
         finite = is_finite(phi[0]) && is_finite(phi[1]) && is_finite(phi[2]) && is_finite(phi[3]);
         for (i = 0; i < NU; i++) {
-            s->gamma_b_q[j][i] = gamma_q * flexsat_b[j][i];
-            s->gamma_b_v[j][i] = gamma_v * flexsat_b[j][i];
-            finite = finite && is_finite(s->gamma_b_q[j][i]) && is_finite(s->gamma_b_v[j][i]);
+            s->gamma_b_q[i][j] = gamma_q * flexsat_b[j][i];
+            s->gamma_b_v[i][j] = gamma_v * flexsat_b[j][i];
+            finite = finite && is_finite(s->gamma_b_q[i][j]) && is_finite(s->gamma_b_v[i][j]);
         }
         if (!finite) {
             s->cache_valid = 0;
@@ -367,26 +446,53 @@ static int compute_zoh(Instance *s, double h) {
     return -1;
 }
 
-/* One step of every block into x_next; returns -1, or the first state of x_next that is not finite. */
+/* One step of every block into q_next, v_next; returns -1, or the first state that is not finite (then
+ * also in x_next, for the message).  For each block the same operations in the same order as the plain
+ * per-block loop (q' = Phi_11 q + Phi_12 dq, then q' += (Gamma_1 b_j)_i u_i for i = 0, 1, ...; dq' the
+ * same), so the same values to the bit, as vector updates over the blocks, four inputs at a time. */
 static int advance(Instance *s) {
     int j, i, k, finite = 1;
     for (j = 0; j < NB; j++) {
-        const double *phi = s->phi[j];
-        double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
-        double q_next = phi[0] * q + phi[1] * v;
-        double v_next = phi[2] * q + phi[3] * v;
-        for (i = 0; i < NU; i++) {
-            q_next += s->gamma_b_q[j][i] * s->d.u[i];
-            v_next += s->gamma_b_v[j][i] * s->d.u[i];
-        }
-        s->x_next[2 * j] = q_next;
-        s->x_next[2 * j + 1] = v_next;
-        finite &= (fabs(q_next) <= DBL_MAX) & (fabs(v_next) <= DBL_MAX);   /* false for inf and NaN */
+        const double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
+        s->q_next[j] = s->phi11[j] * q + s->phi12[j] * v;
+        s->v_next[j] = s->phi21[j] * q + s->phi22[j] * v;
     }
+    for (; j < NBP; j++) s->q_next[j] = s->v_next[j] = 0.0;
+    for (i = 0; i + 4 <= NU; i += 4) {
+        const double u0 = s->d.u[i], u1 = s->d.u[i + 1], u2 = s->d.u[i + 2], u3 = s->d.u[i + 3];
+        for (j = 0; j < NBP; j++) {
+            s->q_next[j] = (((s->q_next[j] + s->gamma_b_q[i][j] * u0) + s->gamma_b_q[i + 1][j] * u1)
+                            + s->gamma_b_q[i + 2][j] * u2) + s->gamma_b_q[i + 3][j] * u3;
+            s->v_next[j] = (((s->v_next[j] + s->gamma_b_v[i][j] * u0) + s->gamma_b_v[i + 1][j] * u1)
+                            + s->gamma_b_v[i + 2][j] * u2) + s->gamma_b_v[i + 3][j] * u3;
+        }
+    }
+    for (; i < NU; i++) {
+        const double u = s->d.u[i];
+        for (j = 0; j < NBP; j++) {
+            s->q_next[j] += s->gamma_b_q[i][j] * u;
+            s->v_next[j] += s->gamma_b_v[i][j] * u;
+        }
+    }
+    for (j = 0; j < NBP; j++)        /* false for inf and NaN */
+        finite &= (fabs(s->q_next[j]) <= DBL_MAX) & (fabs(s->v_next[j]) <= DBL_MAX);
     if (finite) return -1;
+    for (j = 0; j < NB; j++) {
+        s->x_next[2 * j] = s->q_next[j];
+        s->x_next[2 * j + 1] = s->v_next[j];
+    }
     for (k = 0; k < NX; k++)
         if (!is_finite(s->x_next[k])) return k;
     return -1;
+}
+
+/* Take the step advance() computed. */
+static void commit_step(Instance *s) {
+    int j;
+    for (j = 0; j < NB; j++) {
+        s->d.x[2 * j] = s->q_next[j];
+        s->d.x[2 * j + 1] = s->v_next[j];
+    }
 }
 
 /* -- value references ---------------------------------------------------------- */
@@ -525,6 +631,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     s->log_calls = s->logging_on;
     s->log_errors = 1;
     set_start_values(s);
+    set_layout(s);
     s->d.mode = MODE_INSTANTIATED;
     log_call(s, "fmi2Instantiate: %s instance of %s", fmuType == fmi2ModelExchange ? "Model Exchange"
              : "Co-Simulation", FLEXSAT_MODEL_IDENTIFIER);
@@ -595,16 +702,39 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     size_t k;
     int index, kind;
     char a[40];
+    int every_output = 0;    /* s->y holds every output of the present states */
     GET_INSTANCE("fmi2GetReal", MODE_READABLE)
     if (nvr == 0) return fmi2OK;
     NOT_NULL(vr, "fmi2GetReal", "vr[]")
     NOT_NULL(value, "fmi2GetReal", "value[]")
+    /* the usual call, several outputs only: every output at once, then copied (a value that is not
+     * finite is reported by the general loop below) */
+    if (4 * nvr >= (size_t)NY) {
+        for (k = 0; k < nvr; k++)
+            if (vr[k] - FLEXSAT_VR_OUTPUT0 >= (fmi2ValueReference)NY) break;
+        if (k == nvr) {
+            all_outputs(s);
+            every_output = 1;
+            for (k = 0; k < nvr; k++) {
+                value[k] = s->y[vr[k] - FLEXSAT_VR_OUTPUT0];
+                if (!is_finite(value[k])) break;
+            }
+            if (k == nvr) return fmi2OK;
+        }
+    }
     for (k = 0; k < nvr; k++) {
         kind = real_kind(vr[k], &index);
         switch (kind) {
         case VAR_ZETA: value[k] = s->d.zeta; break;
         case VAR_INPUT: value[k] = s->d.u[index]; break;
-        case VAR_OUTPUT: value[k] = output(s, index); break;
+        case VAR_OUTPUT:
+            /* several outputs read (the importer's usual call): all of them at once, the same values */
+            if (!every_output && 4 * (nvr - k) >= (size_t)NY) {
+                all_outputs(s);
+                every_output = 1;
+            }
+            value[k] = every_output ? s->y[index] : output(s, index);
+            break;
         case VAR_CONSTANT: value[k] = flexsat_real_constants[index]; break;
         case VAR_STATE: value[k] = s->d.x[index]; break;
         case VAR_DERIVATIVE: value[k] = derivative(s, index); break;
@@ -661,7 +791,14 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     if (nvr == 0) return fmi2OK;
     NOT_NULL(vr, "fmi2SetReal", "vr[]")
     NOT_NULL(value, "fmi2SetReal", "value[]")
-    /* check every value first: a refused call changes nothing */
+    /* the usual call, finite inputs only (allowed in every mode here): checked, then taken */
+    for (k = 0; k < nvr; k++)
+        if (vr[k] - FLEXSAT_VR_INPUT0 >= (fmi2ValueReference)NU || !is_finite(value[k])) break;
+    if (k == nvr) {
+        for (k = 0; k < nvr; k++) s->d.u[vr[k] - FLEXSAT_VR_INPUT0] = value[k];
+        return fmi2OK;
+    }
+    /* any other: check every value first, a refused call changes nothing */
     for (k = 0; k < nvr; k++) {
         kind = real_kind(vr[k], &index);
         switch (kind) {
@@ -1099,7 +1236,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                          "step refused, the instance is unchanged (retry with a smaller step)",
                       number(h, a, sizeof a), number(currentCommunicationPoint, b, sizeof b),
                       flexsat_state_names[k], number(s->x_next[k], w, sizeof w));
-    memcpy(s->d.x, s->x_next, sizeof s->d.x);
+    commit_step(s);
     s->d.time = end;
     return fmi2OK;
 }

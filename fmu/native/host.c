@@ -4,13 +4,22 @@
  *   host run    LIBRARY GUID STEPS DT ZETA    Co-Simulation run, prints every output of every step
  *   host cycles LIBRARY GUID CYCLES NX        instantiate/use/free cycles (Co-Simulation and Model
  *                                             Exchange with NX states, FMU states, the error paths)
- *   host bench  LIBRARY GUID STEPS DT         time per fmi2DoStep, and per set + doStep + get
+ *   host bench  LIBRARY GUID STEPS DT [IN OUT]
+ *                                             time per fmi2DoStep, and per set + doStep + get (the
+ *                                             fastest batch of 10000 steps), total time; IN and
+ *                                             OUT are the value references of the inputs and outputs,
+ *                                             comma-separated ("1,2,3" "4,5,6,7,8,9,10"), as read from
+ *                                             the modelDescription.xml (default: the planar FMU's)
  *   host overflow LIBRARY GUID NX             overflowing steps and reads, non-finite arguments: each
  *                                             refused with fmi2Error, the instance left as it was
  *
  * LIBRARY is binaries/<platform>/<modelIdentifier>.so of the extracted FMU, GUID the guid of
- * its modelDescription.xml.  The value references are the fixed layout of fmu/native.py:
- * zeta 0, inputs 1..3 (torque, force, thruster), outputs 4..4+n-1 (n = 7 without stations).
+ * its modelDescription.xml.  The value references of run, cycles and overflow are the fixed layout
+ * of fmu/native.py for the paper's satellite: zeta 0, inputs 1..3 (torque, force, thruster), outputs
+ * 4..4+n-1 (n = 7 without stations); bench takes any FMU's (a general satellite's) as arguments.
+ *
+ * The input of `bench`: input i = 1e-3 (1, 0, 2)[i mod 3] N or N m, the last input's sign flipped at
+ * every step of the set + doStep + get loop (the planar FMU: torque 1e-3, force 0, thruster +-2e-3).
  *
  * The input of `run` (held over step k, t_k = k DT):
  *   torque   = 1e-3 N m on [1, 51) s, -1e-3 on [51, 101) s, else 0
@@ -398,34 +407,86 @@ static int overflow(Api *api, const char *guid, const fmi2CallbackFunctions *cal
     return 0;
 }
 
-static int bench(Api *api, const char *guid, const fmi2CallbackFunctions *callbacks, long steps, double dt) {
-    const fmi2ValueReference vr_in[3] = {VR_TORQUE, VR_FORCE, VR_THRUSTER};
-    fmi2ValueReference vr_out[N_OUTPUTS];
-    double u[3] = {1e-3, 0.0, 2e-3}, y[N_OUTPUTS], checksum = 0.0, t0, elapsed_step, elapsed_round;
-    long k;
-    int i;
-    fmi2Component c = start_cs(api, guid, callbacks, "host_bench", 1e-3, 0);
-    for (i = 0; i < N_OUTPUTS; i++) vr_out[i] = VR_OUTPUT0 + (fmi2ValueReference)i;
-    CHECK(api->set_real(c, vr_in, 3, u));
-    CHECK(api->do_step(c, 0.0, dt, fmi2True));       /* fills the step cache */
-    t0 = now();
-    for (k = 0; k < steps; k++)
-        if (api->do_step(c, (double)k * dt, dt, fmi2True) != fmi2OK) return 4;
-    elapsed_step = now() - t0;
-    CHECK(api->get_real(c, vr_out, N_OUTPUTS, y));
-    checksum += y[0];
-    t0 = now();
-    for (k = 0; k < steps; k++) {
-        u[2] = (k & 1) ? 2e-3 : -2e-3;
-        if (api->set_real(c, vr_in, 3, u) != fmi2OK) return 4;
-        if (api->do_step(c, (double)k * dt, dt, fmi2True) != fmi2OK) return 4;
-        if (api->get_real(c, vr_out, N_OUTPUTS, y) != fmi2OK) return 4;
-        checksum += y[3];
+#define MAX_BENCH_VRS 4096
+#define BENCH_BATCH 10000L   /* steps per timed batch: the time per step is the fastest batch's */
+
+/* "1,2,3" -> vr[0..n-1]; returns n, or -1 if the text is not a list of at most MAX_BENCH_VRS numbers */
+static int parse_vrs(const char *text, fmi2ValueReference *vr) {
+    int n = 0;
+    char *end;
+    if (!text || !*text) return -1;
+    for (;;) {
+        unsigned long value = strtoul(text, &end, 10);
+        if (end == text || n >= MAX_BENCH_VRS) return -1;
+        vr[n++] = (fmi2ValueReference)value;
+        if (*end == '\0') return n;
+        if (*end != ',') return -1;
+        text = end + 1;
     }
-    elapsed_round = now() - t0;
-    printf("bench steps %ld dt %.17g do_step_ns %.3f round_trip_ns %.3f total_round_trip_s %.6f checksum %.6g\n",
-           steps, dt, 1e9 * elapsed_step / (double)steps, 1e9 * elapsed_round / (double)steps, elapsed_round,
-           checksum);
+}
+
+/* STEPS steps in batches of BENCH_BATCH: on a shared machine a batch that another process interrupts only
+ * takes longer, so the fastest batch gives the time per step (do_step_ns, round_trip_ns), the sum of them the
+ * time of all STEPS (total_round_trip_s: one orbit when STEPS is 864000 at 0.1 s). */
+static int bench(Api *api, const char *guid, const fmi2CallbackFunctions *callbacks, long steps, double dt,
+                 const char *in_text, const char *out_text) {
+    static fmi2ValueReference vr_in[MAX_BENCH_VRS], vr_out[MAX_BENCH_VRS];
+    static double u[MAX_BENCH_VRS], y[MAX_BENCH_VRS];
+    static const double pattern[3] = {1e-3, 0.0, 2e-3};
+    double checksum = 0.0, t0, elapsed, elapsed_round = 0.0, best_step = -1.0, best_round = -1.0, last;
+    int n_in, n_out, probe;
+    long k, start, end;
+    int i;
+    fmi2Component c;
+    if (in_text) {
+        n_in = parse_vrs(in_text, vr_in);
+        n_out = parse_vrs(out_text, vr_out);
+        if (n_in < 1 || n_out < 1) {
+            fprintf(stderr, "bench: IN and OUT must be comma-separated value references (at most %d each)\n",
+                    MAX_BENCH_VRS);
+            return 2;
+        }
+    } else {
+        n_in = 3;
+        n_out = N_OUTPUTS;
+        vr_in[0] = VR_TORQUE; vr_in[1] = VR_FORCE; vr_in[2] = VR_THRUSTER;
+        for (i = 0; i < n_out; i++) vr_out[i] = VR_OUTPUT0 + (fmi2ValueReference)i;
+    }
+    for (i = 0; i < n_in; i++) u[i] = pattern[i % 3];
+    last = u[n_in - 1] != 0.0 ? u[n_in - 1] : 2e-3;
+    probe = n_out > 3 ? 3 : n_out - 1;
+    c = start_cs(api, guid, callbacks, "host_bench", 1e-3, 0);
+    CHECK(api->set_real(c, vr_in, (size_t)n_in, u));
+    CHECK(api->do_step(c, 0.0, dt, fmi2True));       /* fills the step cache */
+    for (start = 0; start < steps; start = end) {
+        end = start + BENCH_BATCH < steps ? start + BENCH_BATCH : steps;
+        t0 = now();
+        for (k = start; k < end; k++)
+            if (api->do_step(c, (double)k * dt, dt, fmi2True) != fmi2OK) return 4;
+        elapsed = (now() - t0) / (double)(end - start);
+        if (best_step < 0 || elapsed < best_step) best_step = elapsed;
+    }
+    CHECK(api->get_real(c, vr_out, (size_t)n_out, y));
+    checksum += y[0];
+    for (start = 0; start < steps; start = end) {
+        end = start + BENCH_BATCH < steps ? start + BENCH_BATCH : steps;
+        t0 = now();
+        for (k = start; k < end; k++) {
+            u[n_in - 1] = (k & 1) ? last : -last;
+            if (api->set_real(c, vr_in, (size_t)n_in, u) != fmi2OK) return 4;
+            if (api->do_step(c, (double)k * dt, dt, fmi2True) != fmi2OK) return 4;
+            if (api->get_real(c, vr_out, (size_t)n_out, y) != fmi2OK) return 4;
+            checksum += y[probe];
+        }
+        elapsed = now() - t0;
+        elapsed_round += elapsed;
+        elapsed /= (double)(end - start);
+        if (best_round < 0 || elapsed < best_round) best_round = elapsed;
+    }
+    printf("bench steps %ld dt %.17g inputs %d outputs %d do_step_ns %.3f round_trip_ns %.3f "
+           "total_round_trip_s %.6f mean_round_trip_ns %.3f checksum %.17g\n",
+           steps, dt, n_in, n_out, 1e9 * best_step, 1e9 * best_round, elapsed_round,
+           steps > 0 ? 1e9 * elapsed_round / (double)steps : 0.0, checksum);
     CHECK(api->terminate(c));
     api->free_instance(c);
     return 0;
@@ -441,8 +502,8 @@ int main(int argc, char **argv) {
     callbacks.allocateMemory = calloc;
     callbacks.freeMemory = free;
     if (argc < 4) {
-        fprintf(stderr, "usage: host run LIB GUID STEPS DT ZETA | cycles LIB GUID N NX | bench LIB GUID STEPS DT "
-                "| overflow LIB GUID NX\n");
+        fprintf(stderr, "usage: host run LIB GUID STEPS DT ZETA | cycles LIB GUID N NX "
+                "| bench LIB GUID STEPS DT [IN OUT] | overflow LIB GUID NX\n");
         return 2;
     }
     load(&api, argv[2]);
@@ -451,8 +512,9 @@ int main(int argc, char **argv) {
         status = run(&api, argv[3], &callbacks, atol(argv[4]), atof(argv[5]), atof(argv[6]));
     else if (strcmp(argv[1], "cycles") == 0 && argc == 6)
         status = cycles(&api, argv[3], &callbacks, atol(argv[4]), atoi(argv[5]));
-    else if (strcmp(argv[1], "bench") == 0 && argc == 6)
-        status = bench(&api, argv[3], &callbacks, atol(argv[4]), atof(argv[5]));
+    else if (strcmp(argv[1], "bench") == 0 && (argc == 6 || argc == 8))
+        status = bench(&api, argv[3], &callbacks, atol(argv[4]), atof(argv[5]), argc == 8 ? argv[6] : NULL,
+                       argc == 8 ? argv[7] : NULL);
     else if (strcmp(argv[1], "overflow") == 0 && argc == 5)
         status = overflow(&api, argv[3], &callbacks, atoi(argv[4]));
     else

@@ -1,8 +1,11 @@
 """FMI entry module of the flexsat thruster FMU: the microthruster disturbance and the control thrusters.
 
 pythonfmu imports this module (its name is in resources/slavemodule.txt)
-and instantiates the Fmi2Slave subclass it finds in it.  The model itself
-is `flexsat_thruster_model`.
+and instantiates the Fmi2Slave subclass it finds in it.  The model itself is
+`flexsat_thruster_model`: fmu/slaves/flexsat_thruster_model.py, or, in the
+FMU of a general satellite, fmu/slaves/flexsat_thruster_three_axis_model.py
+(the thruster chain of the satellite's thrusters), which `fmu.build` stages
+under the same name.
 
 This module is kept tiny, and its body has two branches, for pythonfmu
 0.7.0's findClass: its reference counting (one ownerless Py_IncRef each
