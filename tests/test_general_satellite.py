@@ -134,6 +134,8 @@ def test_the_paper_satellite_as_two_booms_keeps_its_totals():
     # file is read as the paper schema
     assert replace_boom(GeneralSatellite.from_toml(EXAMPLES / "ats_d_general.toml"), thrusters=()) == sat
     assert replace_boom(Satellite.from_toml(EXAMPLES / "ats_d_general.toml"), thrusters=()) == sat
+    # and examples/ats_d.toml, in the paper's schema, is the paper's Table 1
+    assert Satellite.from_toml(EXAMPLES / "ats_d.toml") == paper
     with pytest.raises(ValueError, match="triangle inequality"):
         GeneralSatellite.from_satellite(paper, axial_inertia=200.0)            # > 2 Is
     zero_body = Satellite.from_si(body_mass=1.0, body_inertia=0.0, body_radius=1.0, boom_length=2.0,
