@@ -34,19 +34,34 @@ The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
   ``sources/flexsat_native_plant.c`` on its own (the source files are also
   listed in the model description, for importers of source FMUs).
 
-Variables: ``zeta`` (parameter, tunable), the inputs ``torque`` [N.m],
-``force`` [N], ``thruster`` [N], the seven outputs of `statespace.signals`
-(plus any stations), with the names, units and descriptions of the
-pythonfmu plant FMU (`fmu/slaves/flexsat_plant_model.py`); the satellite
-quantities and ``n_modes`` are ``local`` ``constant`` variables (they are
-compiled into the code and cannot be changed without rebuilding); the
-continuous states use the plant's state names (``q_rotation``,
-``dq_rotation``, ``q_1``, ...) with derivatives ``der(q_1)``, ...
+Variables: ``zeta`` (parameter, tunable), ``n_modes`` (parameter, fixed,
+Integer: see below), the inputs ``torque`` [N.m], ``force`` [N],
+``thruster`` [N], the seven outputs of `statespace.signals` (plus any
+stations), with the names, units and descriptions of the pythonfmu plant
+FMU (`fmu/slaves/flexsat_plant_model.py`); the satellite quantities are
+``local`` ``constant`` variables (they are compiled into the code and
+cannot be changed without rebuilding); the continuous states use the
+plant's state names (``q_rotation``, ``dq_rotation``, ``q_1``, ...) with
+derivatives ``der(q_1)``, ...
 
-A general satellite's FMU: ``zeta`` (parameter, tunable) and ``n_modes``
-(``local`` ``constant``) as above, no satellite constants (the model
-description's description names the satellite and its number of booms and
-thrusters); the signals of `statespace.general_plant.general_signals` as
+``n_modes``: the FMU is compiled with N = ``modes`` flexible modes
+(``--modes``), the start value of ``n_modes``, which accepts 0 .. N and
+keeps the rigid-body modes and the first ``n_modes`` flexible modes: the
+plant ``statespace.plant.truncate(plant, n_modes)`` (n_modes = N: the
+compiled plant, to the bit).  It is fixed: set before or during
+initialization (instantiated, initialization mode).  The dropped modes
+stay in the state vector (Model Exchange: 2 (rigid + N) continuous states
+whatever n_modes is) with derivatives 0 and states held at 0: no input
+reaches them, no output reads them; fmi2SetContinuousStates stores 0 for
+them whatever it is given, a start value other than 0 for one of their
+states is refused, as is an n_modes that would drop a mode whose state is
+not 0.  Out of range, set with fmi2SetReal, or set after initialization:
+fmi2Error naming n_modes and the accepted range, the value not taken.  An
+FMU state carries n_modes (serialized layout version 2).
+
+A general satellite's FMU: ``zeta`` and ``n_modes`` as above, no
+satellite constants (the model description's description names the
+satellite and its number of booms and thrusters); the signals of `statespace.general_plant.general_signals` as
 scalar variables of the same names, SI units and descriptions: the inputs
 ``torque_x/_y/_z`` [N.m], ``force_x/_y/_z`` [N] and one per thruster of the
 file, named by it [N]; the outputs ``attitude_x/_y/_z`` [rad],
@@ -81,8 +96,8 @@ parameter (the command-line option) and the accepted range: ``modes`` in
 [1, MAX_MODES], at most MAX_STATIONS stations (`statespace.limits`), zeta in
 [0, 1), a finite nominal input > 0; station names unique, made of letters,
 digits and ``_`` (not starting with a digit) and different from every other
-variable of the FMU (inputs, outputs, zeta, the satellite's constants,
-n_modes, the states ``q_*``, ``dq_*``; a general satellite: every output a
+variable of the FMU (inputs, outputs, zeta, n_modes, the satellite's
+constants, the states ``q_*``, ``dq_*``; a general satellite: every output a
 station gives); station positions finite and on the satellite
 (displacement: u in [-(R + L0), R + L0], bending moment: z in [0, L0], in
 m; a general satellite: a boom of the satellite, the distance in [0, its
@@ -141,6 +156,8 @@ UNITS = FMI_BASE_UNITS
 
 
 ZETA_DESCRIPTION = "viscous damping ratio of every flexible mode, in [0, 1)"
+N_MODES_DESCRIPTION = ("number of flexible modes kept, in frequency order (0 .. {n}: this FMU is compiled with {n}; "
+                       "the states of the others are held at 0)")
 
 
 class NativeBuildError(RuntimeError):
@@ -225,9 +242,9 @@ def _reserved(name):
         return "standard output"
     if name in INPUTS:
         return "input"
-    if name == "zeta":
+    if name in ("zeta", "n_modes"):
         return "parameter"
-    if name == "n_modes" or name in {n for n, _, _ in SATELLITE_QUANTITIES}:
+    if name in {n for n, _, _ in SATELLITE_QUANTITIES}:
         return "constant"
     if STATE_NAME.match(name):
         return "state (q_translation, q_rotation, q_1, ... and dq_*)"
@@ -245,7 +262,7 @@ def _general_reserved(satellite):
     inputs, outputs = general_signals(satellite)
     reserved = {name: "standard output" for name in outputs}
     reserved.update({name: "input" for name in inputs})
-    reserved.update(zeta="parameter", n_modes="constant")
+    reserved.update(zeta="parameter", n_modes="parameter")
     return reserved
 
 
@@ -656,7 +673,7 @@ static const char *const flexsat_constant_names[1] = {""};"""
  *
  * Satellite: {_c_comment(sat.name)} (SI)
 {about}
- * Flexible modes: {data['modes']}, default zeta = {data['zeta']!r}
+ * Flexible modes: {data['modes']} (the parameter n_modes keeps 0 .. {data['modes']}), default zeta = {data['zeta']!r}
  * Modal data sha256: {data_hash}
  *
  * Blocks j = 0 .. N_BLOCKS-1 ({rigid}, flexible modes 1, 2, ...):
@@ -773,8 +790,8 @@ def _model_description(data, vr, guid, model_identifier):
         index[name] = add(name, vr["constant0"] + k,
                           f"{text} ({unit.replace('.', ' ')}; built into this FMU: {_xml_text(sat.name)})",
                           "local", "constant", initial="exact", unit=unit, start=repr(data["constant_values"][k]))
-    index["n_modes"] = add("n_modes", vr["n_modes"], "number of flexible modes kept, in frequency order (built "
-                           "into this FMU)", "local", "constant", kind="Integer", initial="exact",
+    index["n_modes"] = add("n_modes", vr["n_modes"], N_MODES_DESCRIPTION.format(n=data["modes"]), "parameter",
+                           "fixed", kind="Integer", initial="exact", min="0", max=str(data["modes"]),
                            start=str(data["modes"]))
     states = data["states"]
     for k, label in enumerate(states):
@@ -827,7 +844,7 @@ def _model_description(data, vr, guid, model_identifier):
             found.append(index[states[k]])
         found += [index[input_names[i]] for i in range(len(input_names)) if b[j, i] != 0]
         if initial and omega[j] != 0:
-            found.append(index["zeta"])
+            found += [index["zeta"], index["n_modes"]]      # a dropped flexible block's is 0
         return found
 
     def unknown(parent, position, dependencies):
@@ -939,7 +956,8 @@ def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out
         Any unit system (converted to SI); default ATS-D.  A `GeneralSatellite` gives the
         three-axis plant (`statespace.general_plant`), with its signals.
     modes : int
-        Flexible modes kept, in [1, statespace.limits.MAX_MODES].
+        Flexible modes compiled in, in [1, statespace.limits.MAX_MODES]: the start value and
+        the maximum of the FMU's ``n_modes`` parameter (0 .. modes).
     zeta : float
         Default (start) value of the tunable damping ratio, [0, 1).
     out_dir : str or Path
@@ -1152,7 +1170,8 @@ def add_arguments(parser, out=True):
         parser.add_argument("--cc", metavar="COMPILER", help="C compiler (default: $CC or cc)")
     parser.add_argument("--satellite", metavar="FILE.toml", help="satellite description (default: ATS-D)")
     parser.add_argument("--modes", type=_number(int), metavar="N",
-                        help=f"flexible modes kept, 1 .. {MAX_MODES} (default {DEFAULT_MODES})")
+                        help=f"flexible modes compiled in, 1 .. {MAX_MODES} (default {DEFAULT_MODES}); the FMU's "
+                             f"n_modes parameter keeps 0 .. that many")
     parser.add_argument("--zeta", type=_number(float), metavar="Z",
                         help=f"default damping ratio of every flexible mode, [0, 1) (tunable; default "
                              f"{DEFAULT_ZETA:g})")

@@ -102,7 +102,7 @@ NATIVE_CASES = [
     ("station-clashes-input", st("thruster"), ["'thruster'", "clashes with the FMU's input"]),
     ("station-clashes-zeta", st("zeta"), ["'zeta'", "clashes with the FMU's parameter"]),
     ("station-clashes-constant", st("tip_mass"), ["'tip_mass'", "clashes with the FMU's constant"]),
-    ("station-clashes-n-modes", st("n_modes"), ["'n_modes'", "clashes with the FMU's constant"]),
+    ("station-clashes-n-modes", st("n_modes"), ["'n_modes'", "clashes with the FMU's parameter"]),
     ("station-clashes-state", st("q_1"), ["'q_1'", "clashes with the FMU's state"]),
     ("station-clashes-rigid-state", st("dq_rotation"), ["'dq_rotation'", "clashes with the FMU's state"]),
     ("station-name-digit", st("1st"), ["--station '1st:displacement:5.0': name '1st' is not a valid variable name"]),

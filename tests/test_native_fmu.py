@@ -11,6 +11,13 @@
 - wrong calls, bad values and bad states give fmi2Error with a message
   naming the problem; instances are independent; FMU states round trip bit
   for bit (also serialized, also into another instance);
+- ``n_modes`` (fixed parameter, 0 .. 10): with k < 10 Co-Simulation equals
+  python-control's simulation of ``discretize(truncate(plant, k), dt)`` to
+  1e-10 on every output (the dropped modes' states exactly 0), Model
+  Exchange gives the truncated A x + B u (0 for the dropped blocks), 10 is
+  the compiled plant to the bit; out of range, through fmi2SetReal, after
+  initialization, a dropped mode's state not 0: fmi2Error naming n_modes
+  and its range, not taken; FMU states carry it (serialization version 2);
 - a step, an output or a derivative that would overflow (a communication
   step of 1e200, a state past 1e308) is fmi2Error with a message, never
   fmi2OK with NaN, and leaves the instance as it was (the smaller step that
@@ -44,6 +51,7 @@ from fmpy.validation import validate_fmu  # noqa: E402
 from fmu.native import build_native_fmu  # noqa: E402
 from statespace import Satellite, Station, discretize, plant  # noqa: E402
 from statespace.discretization import ModalStepper  # noqa: E402
+from statespace.plant import truncate  # noqa: E402
 from statespace.signals import INPUTS, OUTPUTS  # noqa: E402
 
 from conftest import IN_CI, missing_tool, require_tool  # noqa: E402
@@ -240,8 +248,11 @@ def test_model_description_is_honest(description, ats_d_plant):
         v = by_name[name]
         assert (v.causality, v.variability) == ("local", "constant")
         assert float(v.start) == getattr(sat, name)
-    assert (by_name["n_modes"].variability, int(by_name["n_modes"].start)) == ("constant", 10)
-    assert [v.causality for v in description.modelVariables if v.causality == "parameter"] == ["parameter"]
+    n_modes = by_name["n_modes"]
+    assert (n_modes.causality, n_modes.variability, n_modes.type, n_modes.initial) == \
+        ("parameter", "fixed", "Integer", "exact")
+    assert (int(n_modes.start), int(n_modes.min), int(n_modes.max)) == (10, 0, 10)
+    assert [v.name for v in description.modelVariables if v.causality == "parameter"] == ["zeta", "n_modes"]
     # states: the plant's state names, each with its derivative
     states = [v.name for v in description.modelVariables if v.derivative is None and v.name in ats_d_plant.state_labels]
     assert states == list(ats_d_plant.state_labels)
@@ -255,6 +266,9 @@ def test_model_description_is_honest(description, ats_d_plant):
         assert {d.name for d in unknown.dependencies} == expected
     initial = {u.variable.name for u in description.initialUnknowns}
     assert initial == set(OUTPUT_NAMES) | {f"der({s})" for s in ats_d_plant.state_labels}
+    # at initialization a flexible mode's acceleration depends on zeta and on n_modes (0 if it is dropped)
+    reads = {u.variable.name: {d.name for d in u.dependencies} for u in description.initialUnknowns}
+    assert {"zeta", "n_modes"} <= reads["der(dq_1)"] and not {"zeta", "n_modes"} & reads["der(dq_rotation)"]
 
 
 def test_names_units_descriptions_match_pythonfmu_plant(description, pythonfmu_plant):
@@ -263,6 +277,7 @@ def test_names_units_descriptions_match_pythonfmu_plant(description, pythonfmu_p
     for name in ["zeta", *INPUT_NAMES, *OUTPUT_NAMES]:
         assert (ours[name].causality, ours[name].unit, ours[name].description) == \
                (theirs[name].causality, theirs[name].unit, theirs[name].description), name
+    assert (ours["n_modes"].causality, ours["n_modes"].type) == (theirs["n_modes"].causality, theirs["n_modes"].type)
     for name in ("body_mass", "body_inertia", "body_radius", "boom_length", "boom_mass_per_length",
                  "boom_bending_stiffness", "tip_mass", "n_modes"):
         assert ours[name].unit == theirs[name].unit
@@ -617,7 +632,7 @@ def test_constants_outputs_and_unknown_references_cannot_be_set(open_instance, v
     fmu.reset()
     expect_error(fmu.setReal, [vr["attitude"]], [1.0])
     fmu.reset()
-    expect_error(fmu.setInteger, [vr["n_modes"]], [3])
+    expect_error(fmu.setInteger, [vr["n_modes"]], [11])
     fmu.reset()
     expect_error(fmu.setReal, [100000], [1.0])
     assert any("vr[0] = 100000 is not the value reference of a Real variable" in m for m in logger.errors())
@@ -729,6 +744,15 @@ def test_model_exchange_derivatives_and_mode_rules(open_instance, vr, ats_d_plan
 
 # -- FMU state -----------------------------------------------------------------------------------
 
+SERIAL_VERSION_AT = 8           # the serialized state's header: magic (8 bytes), then 32-bit integers:
+SERIAL_N_MODES_AT = 8 + 6 * 4   # version, byte order, size, states, interface type, mode, n_modes; the GUID
+
+
+def u32(value):
+    return int(value).to_bytes(4, sys.byteorder)
+
+
+
 def test_co_simulation_state_round_trips_bitwise(open_instance, vr):
     outputs = [vr[n] for n in OUTPUT_NAMES]
     fmu, _ = open_instance("cs", "original")
@@ -792,6 +816,27 @@ def test_bad_serialized_states_are_refused(open_instance, vr):
         expect_error(cs.deSerializeFMUstate, bad)
         assert any(needle in m for m in logger.errors()), (needle, logger.errors())
         cs.reset()
+    # the layout of version 2 only (version 1 had no n_modes); n_modes out of range; a dropped mode's state not 0
+    assert good[SERIAL_VERSION_AT:SERIAL_VERSION_AT + 4] == u32(2) and good[SERIAL_N_MODES_AT:][:4] == u32(10)
+    old = good[:SERIAL_VERSION_AT] + u32(1) + good[SERIAL_VERSION_AT + 4:]
+    moved = bytearray(good)
+    moved[SERIAL_N_MODES_AT:SERIAL_N_MODES_AT + 4] = u32(11)
+    dropped = bytearray(good)
+    dropped[SERIAL_N_MODES_AT:SERIAL_N_MODES_AT + 4] = u32(3)
+    dropped[-8:] = np.array([1e-3]).tobytes()                 # dq_10
+    for bad, needle in ((old, "fmi2DeSerializeFMUstate: serialization version 1, this FMU reads version 2"),
+                        (bytes(moved), "fmi2DeSerializeFMUstate: invalid FMU state: its n_modes is out of range "
+                                       "0 .. 10"),
+                        (bytes(dropped), "fmi2DeSerializeFMUstate: invalid FMU state: a state of a mode dropped by "
+                                         "its n_modes is not 0")):
+        expect_error(cs.deSerializeFMUstate, bad)
+        assert needle in logger.errors(), (needle, logger.errors())
+        cs.reset()
+    dropped[-8:] = np.array([0.0]).tobytes()                   # n_modes = 3 with the dropped states 0: taken
+    restored = cs.deSerializeFMUstate(bytes(dropped))
+    cs.setFMUstate(restored)
+    assert cs.getInteger([vr["n_modes"]]) == [3]
+    cs.freeFMUstate(restored)
     # a state with a NaN in it
     nan = bytearray(good)
     nan[-8:] = np.array([np.nan]).tobytes()
@@ -802,6 +847,207 @@ def test_bad_serialized_states_are_refused(open_instance, vr):
     restored = me.deSerializeFMUstate(good)
     expect_error(me.setFMUstate, restored)
     assert any("taken from a Co-Simulation instance" in m for m in me_logger.errors())
+
+
+# -- n_modes: a fixed parameter, 0 .. the 10 flexible modes compiled in --------------------------------
+
+def dropped_states(k, blocks=12, rigid=2):
+    """The state names of the blocks n_modes = k drops (flexible modes k + 1, ..., of the 10)."""
+    return [f"{d}q_{m}" for m in range(k + 1, blocks - rigid + 1) for d in ("", "d")]
+
+
+def truncated_errors(result, ref, names):
+    """max |fmu - ref| / max |ref| per output; an output the truncated plant holds at 0 (e.g. a root moment of
+    the rigid body alone) must be exactly 0: its error is then max |fmu| (0 or inf)."""
+    errors = {}
+    for k, name in enumerate(names):
+        scale = np.max(np.abs(ref[k]))
+        difference = np.max(np.abs(result[name] - ref[k]))
+        errors[name] = float(difference / scale) if scale > 0 else (0.0 if difference == 0 else np.inf)
+    return errors
+
+
+@pytest.mark.parametrize("k", [0, 1, 4, 9])
+@pytest.mark.parametrize("dt, steps", [(0.1, 1000), (50.0, 40)])
+def test_co_simulation_with_fewer_modes_matches_the_truncated_plant(ats_d_fmu, ats_d_plant, k, dt, steps):
+    """n_modes = k: python-control's simulation of discretize(truncate(plant(N = 10), k), dt), every output
+    to 1e-10 (measured below 1e-13); the dropped modes' states stay exactly 0."""
+    held = dropped_states(k)
+    t, u, result = simulate(ats_d_fmu, "CoSimulation", dt, steps, names=OUTPUT_NAMES + held,
+                            start_values={"n_modes": k})
+    system = truncate(ats_d_plant, k)
+    assert system.nstates == 2 * (2 + k)
+    ref = reference(system, dt, t, u)
+    errors = truncated_errors(result, ref, OUTPUT_NAMES)
+    assert max(errors.values()) < 1e-10, errors
+    assert all(np.all(result[name] == 0) for name in held)
+    # not the compiled plant's response: the dropped modes are felt
+    full = reference(ats_d_plant, dt, t, u)
+    assert max(np.max(np.abs(full[i] - ref[i])) / np.max(np.abs(full[i])) for i in range(len(OUTPUT_NAMES))) > 1e-6
+
+
+def test_n_modes_equal_to_the_compiled_count_is_the_compiled_plant_to_the_bit(ats_d_fmu):
+    dt = 0.1
+    _, _, default = simulate(ats_d_fmu, "CoSimulation", dt, 1000)
+    _, _, given = simulate(ats_d_fmu, "CoSimulation", dt, 1000, start_values={"n_modes": 10})
+    assert all(default[name].tobytes() == given[name].tobytes() for name in OUTPUT_NAMES)
+
+
+def test_model_exchange_with_fewer_modes_matches_the_truncated_plant(ats_d_fmu, ats_d_plant):
+    # CVode (a difference-quotient Jacobian perturbs the held states too, to no effect); measured: at most 4e-8
+    dt = 0.5
+    t, u, result = simulate(ats_d_fmu, "ModelExchange", dt, 400, names=OUTPUT_NAMES + dropped_states(4),
+                            start_values={"n_modes": 4})
+    errors = truncated_errors(result, reference(truncate(ats_d_plant, 4), dt, t, u), OUTPUT_NAMES)
+    assert max(errors.values()) < 1e-7, errors
+    assert all(np.all(result[name] == 0) for name in dropped_states(4))
+
+
+@pytest.mark.parametrize("k", [0, 3, 9])
+def test_model_exchange_derivatives_with_fewer_modes_are_the_truncated_plant(open_instance, vr, ats_d_plant, k):
+    fmu, logger = open_instance("me")
+    fmu.setInteger([vr["n_modes"]], [k])              # instantiated
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    u = np.array([1e-3, -2e-4, 5e-4])
+    fmu.setReal([vr[n] for n in INPUT_NAMES], list(u))
+    fmu.exitInitializationMode()
+    fmu.enterContinuousTimeMode()
+    x = np.linspace(-1e-4, 2e-4, 24)                  # nonzero on the dropped blocks too: they are held at 0
+    fmu.setContinuousStates(real_array(x), 24)
+    kept = 2 * (2 + k)
+    held = np.where(np.arange(24) < kept, x, 0.0)
+    assert me_vector(fmu.getContinuousStates).tobytes() == held.tobytes()
+    system = truncate(ats_d_plant, k)
+    a, b, c = (np.asarray(m, float) for m in (system.A, system.B, system.C))
+    dx = me_vector(fmu.getDerivatives)
+    np.testing.assert_allclose(dx[:kept], a @ x[:kept] + b @ u, rtol=1e-13, atol=1e-22)
+    assert np.all(dx[kept:] == 0)
+    assert fmu.getReal([vr[f"der({s})"] for s in ats_d_plant.state_labels]) == list(dx)
+    np.testing.assert_allclose(fmu.getReal([vr[n] for n in OUTPUT_NAMES]), c @ x[:kept], rtol=1e-13, atol=1e-22)
+    assert fmu.getInteger([vr["n_modes"]]) == [k] and logger.errors() == []
+    assert me_vector(fmu.getNominalsOfContinuousStates).tobytes() == \
+        me_vector(open_instance("me", "full")[0].getNominalsOfContinuousStates).tobytes()
+
+
+@pytest.mark.parametrize("value", [-1, 11, 2**31 - 1, -2**31])
+def test_n_modes_out_of_range_is_refused_and_not_taken(open_instance, vr, value):
+    fmu, logger = open_instance("cs")
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["n_modes"]], [7])
+    expect_error(fmu.setInteger, [vr["n_modes"]], [value])
+    assert f"fmi2SetInteger: n_modes = {value} out of range 0 .. 10 (flexible modes kept, of the 10 this FMU is " \
+           f"compiled with; value not taken)" in logger.errors()
+    assert fmu.getInteger([vr["n_modes"]]) == [7]
+    expect_error(fmu.doStep, 0.0, 0.1)               # the error state, as for every other bad value
+    fmu.reset()                                      # ... which reset leaves, with n_modes back at its start
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    assert fmu.getInteger([vr["n_modes"]]) == [10]
+
+
+def test_n_modes_set_with_set_real_is_refused(open_instance, vr):
+    fmu, logger = open_instance("cs")
+    expect_error(fmu.setReal, [vr["n_modes"]], [2.5])
+    assert "fmi2SetReal: n_modes = 2.5: n_modes is an Integer parameter, set by fmi2SetInteger to an integer in " \
+           "0 .. 10 (value not taken)" in logger.errors()
+    assert fmu.getInteger([vr["n_modes"]]) == [10]
+
+
+def test_simulate_fmu_with_n_modes_out_of_range_raises_error_not_fatal(ats_d_fmu):
+    with pytest.raises(FMICallException) as caught:
+        simulate_fmu(str(ats_d_fmu), fmi_type="CoSimulation", start_values={"n_modes": 11}, stop_time=1.0)
+    assert caught.value.status == FMI_ERROR
+
+
+@pytest.mark.parametrize("kind, where, text", [("cs", "step", "step complete"), ("cs", "terminated", "terminated"),
+                                               ("me", "event", "event mode"),
+                                               ("me", "continuous", "continuous-time mode")])
+def test_n_modes_is_fixed_after_initialization(open_instance, vr, kind, where, text):
+    fmu, logger = open_instance(kind)
+    fmu.setInteger([vr["n_modes"]], [5])             # instantiated: taken
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["n_modes"]], [4])             # initialization mode: taken
+    fmu.exitInitializationMode()
+    if where == "step":
+        fmu.doStep(0.0, 0.1)
+    elif where == "terminated":
+        fmu.terminate()
+    elif where == "continuous":
+        fmu.enterContinuousTimeMode()
+    expect_error(fmu.setInteger, [vr["n_modes"]], [3])
+    assert f"fmi2SetInteger: n_modes = 3: n_modes is a fixed parameter (accepted range 0 .. 10): it can be set " \
+           f"only before or during initialization, not in {text} (value not taken)" in logger.errors()
+    assert fmu.getInteger([vr["n_modes"]]) == [4]
+
+
+def test_the_states_of_dropped_modes_are_held_at_zero(open_instance, vr):
+    fmu, logger = open_instance("cs")
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr["q_5"]], [1e-4])
+    expect_error(fmu.setInteger, [vr["n_modes"]], [4])      # would drop mode 5, whose state is not 0
+    assert "fmi2SetInteger: n_modes = 4 (accepted range 0 .. 10) would drop flexible mode 5, whose state q_5 = " \
+           "0.0001 is not 0 (the states of a dropped mode are held at 0; value not taken)" in logger.errors()
+    assert fmu.getInteger([vr["n_modes"]]) == [10] and fmu.getReal([vr["q_5"]]) == [1e-4]
+    fmu.reset()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    assert fmu.getInteger([vr["n_modes"]]) == [10] and fmu.getReal([vr["q_5"]]) == [0.0]
+    fmu.setInteger([vr["n_modes"]], [4])
+    fmu.setReal([vr["q_4"], vr["dq_4"], vr["q_5"], vr["dq_10"]], [1e-4, 2e-4, 0.0, -0.0])   # 0 is accepted
+    expect_error(fmu.setReal, [vr["q_1"], vr["dq_5"]], [1e-4, 3e-4])
+    assert "fmi2SetReal: dq_5 = 0.0003: flexible mode 5 is dropped by n_modes = 4 (accepted range 0 .. 10), its " \
+           "states are held at 0 (value not taken)" in logger.errors()
+    assert fmu.getReal([vr["q_1"], vr["q_4"], vr["dq_4"], vr["dq_5"]]) == [0.0, 1e-4, 2e-4, 0.0]
+    assert np.signbit(fmu.getReal([vr["dq_10"]])[0]) == False    # noqa: E712 -- held at +0
+
+
+def test_fmu_state_carries_n_modes(open_instance, vr):
+    """An FMU state of n_modes = 4 restores n_modes = 4 into an instance of 10 (also serialized), and the
+    instance's own state of 10 brings its 10 back: each continues as the instance it was taken from, bit for
+    bit."""
+    outputs = [vr[n] for n in OUTPUT_NAMES]
+
+    def started(name, k, torque):
+        fmu, _ = open_instance("cs", name)
+        if k is not None:
+            fmu.setInteger([vr["n_modes"]], [k])
+        initialize(fmu, vr, zeta=0.004)
+        fmu.setReal([vr["torque"], vr["thruster"]], [torque, 1e-3])
+        for step in range(30):
+            fmu.doStep(step * 0.1, 0.1)
+        return fmu
+
+    def run(instance):
+        instance.setReal([vr["force"]], [3e-4])
+        rows = []
+        for step in range(30, 60):
+            instance.doStep(step * 0.1, 0.1 if step % 7 else 2.5)
+            rows.append(instance.getReal(outputs))
+        return np.array(rows)
+
+    four = started("four", 4, 1e-3)
+    state = four.getFMUstate()
+    serialized = four.serializeFMUstate(state)
+    assert serialized[SERIAL_N_MODES_AT:SERIAL_N_MODES_AT + 4] == u32(4)
+    first = run(four)
+    ten = started("ten", None, -1e-3)
+    own = ten.getFMUstate()
+    restored = ten.deSerializeFMUstate(serialized)
+    ten.setFMUstate(restored)
+    assert ten.getInteger([vr["n_modes"]]) == [4]
+    assert run(ten).tobytes() == first.tobytes()
+    ten.setFMUstate(own)                             # its own state: n_modes 10 again
+    assert ten.getInteger([vr["n_modes"]]) == [10]
+    untouched = started("untouched", None, -1e-3)
+    assert run(ten).tobytes() == run(untouched).tobytes()
+    four.setFMUstate(state)                          # in memory too, after the steps
+    assert four.getInteger([vr["n_modes"]]) == [4] and run(four).tobytes() == first.tobytes()
+    for instance, saved in ((four, state), (ten, own), (ten, restored)):
+        instance.freeFMUstate(saved)
 
 
 # -- no Python: the C host ----------------------------------------------------------------------

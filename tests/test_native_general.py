@@ -3,13 +3,15 @@
 - the three-axis signals of `statespace.general_plant.general_signals` (and
   the stations') are scalar FMI variables of the same names and SI units;
   the states are the plant's (six rigid-body blocks first); no satellite
-  constants, ``n_modes`` a constant, ``zeta`` tunable; the header names the
+  constants, ``n_modes`` a fixed parameter, ``zeta`` tunable; the header names the
   satellite and its hash; the sources compile with -pedantic;
 - Co-Simulation with piecewise-constant inputs on several inputs equals
   python-control's simulation of the exactly discretized plant to 1e-10
   relative on every output (small and large steps); Model Exchange
   derivatives and outputs equal A x + B u and C x at a state, for a zeta
-  set through FMI;
+  set through FMI; the same with ``n_modes`` = k < 6 against
+  ``truncate(plant, k)``, and n_modes out of range or set after
+  initialization refused;
 - a bad zeta set through FMI is fmi2Error with a message (also from
   simulate_fmu), not a crash;
 - ``--station`` of the general syntax NAME:QUANTITY:DISTANCE:BOOM; the
@@ -46,6 +48,7 @@ import fmu.native  # noqa: E402
 from fmu.native import build_native_fmu  # noqa: E402
 from statespace import Satellite, Station, discretize, plant  # noqa: E402
 from statespace.general_plant import BoomStation, general_signals  # noqa: E402
+from statespace.plant import truncate  # noqa: E402
 from statespace.signals import unit_of_kind  # noqa: E402
 
 from conftest import missing_tool  # noqa: E402
@@ -201,8 +204,12 @@ def test_variables_are_the_general_signals_with_their_si_units(built):
     assert {fmi_unit(kind) for kind, _ in [*inputs.values(), *outputs.values()]} <= units
     zeta = by_name["zeta"]
     assert (zeta.causality, zeta.variability, float(zeta.start)) == ("parameter", "tunable", ZETA)
-    constants = [v for v in built.description.modelVariables if v.variability == "constant"]
-    assert [(v.name, v.type, int(v.start)) for v in constants] == [("n_modes", "Integer", MODES)]
+    assert [v.name for v in built.description.modelVariables if v.variability == "constant"] == []
+    n_modes = by_name["n_modes"]
+    assert (n_modes.causality, n_modes.variability, n_modes.type, n_modes.initial) == \
+        ("parameter", "fixed", "Integer", "exact")
+    assert (int(n_modes.start), int(n_modes.min), int(n_modes.max)) == (MODES, 0, MODES)
+    assert built.description.numberOfContinuousStates == 2 * (6 + MODES)
     states = [v.name for v in built.description.modelVariables if v.name.startswith(("q_", "dq_"))]
     assert states == built.states
     assert states[:12] == [f"{d}q_{m}" for m in ("translation_x", "translation_y", "translation_z", "rotation_1",
@@ -228,29 +235,65 @@ def test_the_header_names_the_satellite_and_its_hash_and_the_sources_compile_ped
 
 # -- simulation against python-control ------------------------------------------------------------
 
-@pytest.mark.parametrize("dt, steps", [(0.1, 300), (5.0, 40)])
-def test_co_simulation_matches_python_control(built, open_instance, dt, steps):
+def co_simulate(built, open_instance, dt, steps, n_modes=None):
+    """(times, inputs, outputs (outputs, steps + 1), the dropped states (states, steps + 1)) of a Co-Simulation
+    with piecewise-constant inputs, n_modes set in initialization mode if given."""
     u = piecewise_constant_inputs(built.inputs, steps)
     t = np.arange(steps + 1) * dt
-    reference = control.forced_response(discretize(built.plant, dt), T=t, U=u).outputs
     instance, logger = open_instance(built, "cs")
     instance.setupExperiment(startTime=0.0)
     instance.enterInitializationMode()
+    if n_modes is not None:
+        instance.setInteger([built.vr["n_modes"]], [n_modes])
     instance.exitInitializationMode()
     input_vrs = [built.vr[n] for n in built.inputs]
     output_vrs = [built.vr[n] for n in built.outputs]
+    dropped = [built.vr[s] for s in built.states[2 * (6 + (MODES if n_modes is None else n_modes)):]]
     result = np.zeros((len(built.outputs), steps + 1))
+    held = np.zeros((len(dropped), steps + 1))
     result[:, 0] = instance.getReal(output_vrs)
     for k in range(steps):
         instance.setReal(input_vrs, list(u[:, k]))
         instance.doStep(currentCommunicationPoint=t[k], communicationStepSize=dt)
         result[:, k + 1] = instance.getReal(output_vrs)
+        held[:, k + 1] = instance.getReal(dropped) if dropped else []
     assert logger.errors() == []
+    return t, u, result, held
+
+
+def output_errors(result, reference):
+    """max |fmu - reference| / max |reference| per output; an output the reference holds at 0 must be exactly 0."""
+    scale = np.max(np.abs(reference), axis=1)
+    difference = np.max(np.abs(result - reference), axis=1)
+    return np.where(scale > 0, difference / np.where(scale > 0, scale, 1.0), np.where(difference == 0, 0.0, np.inf))
+
+
+@pytest.mark.parametrize("dt, steps", [(0.1, 300), (5.0, 40)])
+def test_co_simulation_matches_python_control(built, open_instance, dt, steps):
+    t, u, result, _ = co_simulate(built, open_instance, dt, steps)
+    reference = control.forced_response(discretize(built.plant, dt), T=t, U=u).outputs
     scale = np.max(np.abs(reference), axis=1)
     assert np.all(scale > 0), [n for n, s in zip(built.outputs, scale) if s == 0]
-    errors = np.max(np.abs(result - reference), axis=1) / scale
+    errors = output_errors(result, reference)
     worst = int(np.argmax(errors))
     assert errors[worst] < 1e-10, (built.outputs[worst], errors[worst])
+
+
+@pytest.mark.parametrize("k", [0, 2])
+@pytest.mark.parametrize("dt, steps", [(0.1, 300), (5.0, 40)])
+def test_co_simulation_with_fewer_modes_matches_the_truncated_plant(built, open_instance, k, dt, steps):
+    """n_modes = k < 6: python-control's simulation of discretize(truncate(plant(N = 6), k), dt), every output to
+    1e-10 (measured below 1e-13); the dropped modes' states stay exactly 0."""
+    t, u, result, held = co_simulate(built, open_instance, dt, steps, n_modes=k)
+    system = truncate(built.plant, k)
+    assert system.nstates == 2 * (6 + k)
+    reference = control.forced_response(discretize(system, dt), T=t, U=u).outputs
+    errors = output_errors(result, reference)
+    worst = int(np.argmax(errors))
+    assert errors[worst] < 1e-10, (built.outputs[worst], errors[worst])
+    assert held.shape[0] == 2 * (MODES - k) and np.all(held == 0)
+    full = control.forced_response(discretize(built.plant, dt), T=t, U=u).outputs
+    assert np.max(output_errors(reference, full)) > 1e-6      # the dropped modes are felt
 
 
 def test_the_sail_cross_keeps_a_repeated_pair_of_frequencies(sail_cross):
@@ -291,6 +334,37 @@ def test_model_exchange_derivatives_and_outputs_are_the_plant_at_a_state(built, 
     assert logger.errors() == []
 
 
+@pytest.mark.parametrize("k", [0, 3])
+def test_model_exchange_derivatives_with_fewer_modes_are_the_truncated_plant(built, open_instance, k):
+    zeta = 0.03
+    system = truncate(plant(built.satellite, modes=MODES, zeta=zeta, stations=built.stations), k)
+    a, b, c = (np.asarray(m, float) for m in (system.A, system.B, system.C))
+    rng = np.random.default_rng(5)
+    n, kept = len(built.states), system.nstates
+    x = rng.uniform(-1e-3, 1e-3, n)                    # nonzero on the dropped blocks too: held at 0
+    u = rng.uniform(-1e-2, 1e-2, len(built.inputs))
+    instance, logger = open_instance(built, "me")
+    instance.setInteger([built.vr["n_modes"]], [k])
+    instance.setupExperiment(startTime=0.0)
+    instance.enterInitializationMode()
+    instance.setReal([built.vr["zeta"]], [zeta])
+    instance.setReal([built.vr[i] for i in built.inputs], list(u))
+    instance.exitInitializationMode()
+    instance.enterContinuousTimeMode()
+    buffer = (fmpy.fmi2.fmi2Real * n)(*x)
+    instance.setContinuousStates(buffer, n)
+    instance.getContinuousStates(buffer, n)
+    assert np.array(buffer[:]).tobytes() == np.where(np.arange(n) < kept, x, 0.0).tobytes()
+    instance.getDerivatives(buffer, n)
+    expected = a @ x[:kept] + b @ u
+    np.testing.assert_allclose(np.array(buffer[:kept]), expected, rtol=1e-13, atol=1e-15 * np.max(np.abs(expected)))
+    assert np.all(np.array(buffer[kept:]) == 0)
+    y = c @ x[:kept]
+    np.testing.assert_allclose(instance.getReal([built.vr[o] for o in built.outputs]), y, rtol=1e-13,
+                               atol=1e-15 * np.max(np.abs(y)))
+    assert logger.errors() == []
+
+
 # -- bad values through FMI --------------------------------------------------------------------
 
 @pytest.mark.parametrize("zeta, text", [(1.5, "1.5"), (-1.0, "-1"), (float("nan"), "nan")])
@@ -311,14 +385,27 @@ def test_simulate_fmu_with_bad_zeta_raises_error_not_fatal(science):
     assert caught.value.status == FMI_ERROR
 
 
-def test_n_modes_cannot_be_set(four_booms, open_instance):
+def test_n_modes_is_a_fixed_parameter_of_0_to_the_compiled_count(four_booms, open_instance):
     instance, logger = open_instance(four_booms, "cs")
     instance.setupExperiment(startTime=0.0)
     instance.enterInitializationMode()
     assert instance.getInteger([four_booms.vr["n_modes"]]) == [MODES]
+    for value in (MODES + 1, -1):
+        with pytest.raises(FMICallException):
+            instance.setInteger([four_booms.vr["n_modes"]], [value])
+        assert f"fmi2SetInteger: n_modes = {value} out of range 0 .. {MODES} (flexible modes kept, of the {MODES} " \
+               f"this FMU is compiled with; value not taken)" in logger.errors()
+        assert instance.getInteger([four_booms.vr["n_modes"]]) == [MODES]
+        instance.reset()
+        instance.setupExperiment(startTime=0.0)
+        instance.enterInitializationMode()
+    instance.setInteger([four_booms.vr["n_modes"]], [2])
+    instance.exitInitializationMode()
     with pytest.raises(FMICallException):
         instance.setInteger([four_booms.vr["n_modes"]], [3])
-    assert any("n_modes is a constant" in m for m in logger.errors())
+    assert f"fmi2SetInteger: n_modes = 3: n_modes is a fixed parameter (accepted range 0 .. {MODES}): it can be set " \
+           f"only before or during initialization, not in step complete (value not taken)" in logger.errors()
+    assert instance.getInteger([four_booms.vr["n_modes"]]) == [2]
 
 
 # -- the station syntax and the satellite file ---------------------------------------------------
@@ -366,7 +453,7 @@ STATION_CASES = [
      ["output 'magnetometer_tip_z' clashes with the FMU's input"]),
     ("clashes-zeta", SCIENCE_ARGS + st("zeta:twist:1.0:magnetometer"), 1, ["'zeta' clashes with the FMU's parameter"]),
     ("clashes-n-modes", SCIENCE_ARGS + st("n_modes:twist:1.0:magnetometer"), 1,
-     ["'n_modes' clashes with the FMU's constant"]),
+     ["'n_modes' clashes with the FMU's parameter"]),
     ("clashes-state", SCIENCE_ARGS + st("q:deflection:1.0:magnetometer"), 1,
      ["output 'q_1' clashes with the FMU's state"]),
     ("clashes-rigid-state", SCIENCE_ARGS + st("dq_rotation_3:twist:1.0:magnetometer"), 1,

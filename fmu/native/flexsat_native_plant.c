@@ -9,6 +9,15 @@
  *
  * rigid-body blocks (w_j = 0, undamped) first; outputs y = C x (D = 0).
  *
+ * n_modes (fixed parameter, 0 .. N, start N: the N flexible modes this FMU is compiled with) keeps
+ * the rigid-body blocks and the first n_modes flexible ones: exactly statespace.plant.truncate(plant,
+ * n_modes).  The dropped blocks stay in the state vector (Model Exchange: still 2 (rigid + N)
+ * continuous states), with derivatives 0 and states held at 0: no output reads them, no input
+ * reaches them (zero output gains and zero step factors in the instance, so the per-step loops are
+ * those of n_modes = N); fmi2SetContinuousStates stores 0 for them whatever it is given (a solver's
+ * perturbation has no effect), a start value other than 0 for one of them is refused, and so is an
+ * n_modes that would drop a mode whose state is not 0.
+ *
  * - Model Exchange: fmi2GetDerivatives returns the modal first-order ODE
  *   above, for the importer's own solver.
  * - Co-Simulation: fmi2DoStep steps every block exactly with the input held
@@ -44,14 +53,16 @@
  * initialization mode -> event mode <-> continuous-time mode (Model Exchange) or step complete
  * (Co-Simulation) -> terminated; fmi2Reset returns to instantiated from any state.  Inputs can be
  * set in every state but terminated and error; zeta (tunable) before and during initialization,
- * in event mode and between steps; the states' start values before and during initialization.
+ * in event mode and between steps; n_modes (fixed) and the states' start values before and during
+ * initialization only.
  * Outputs (C x) and derivatives are computed when read, so they are readable in initialization
  * mode.  fmi2DoStep accepts any currentCommunicationPoint (the plant is time-invariant; the
  * time becomes currentCommunicationPoint + communicationStepSize).
  *
- * FMU states: a copy of the evolving data (mode, time, zeta, inputs, states) allocated with
- * allocateMemory; serialized as a flat buffer (magic, version, byte-order mark, size, number of
- * states, interface type, mode, GUID, then the doubles), checked when deserialized.
+ * FMU states: a copy of the evolving data (mode, n_modes, time, zeta, inputs, states) allocated with
+ * allocateMemory; serialized as a flat buffer (magic, version 2, byte-order mark, size, number of
+ * states, interface type, mode, n_modes, GUID, then the doubles: time, zeta, inputs, states), checked
+ * when deserialized (only version 2 is read).
  *
  * Build a binary FMU without a function prefix:
  *     cc -std=c99 -O2 -shared -fPIC -fvisibility=hidden flexsat_native_plant.c -lm
@@ -78,6 +89,8 @@
 #define NC FLEXSAT_N_REAL_CONSTANTS
 /* NB and NY rounded up to a multiple of 4: the per-step loops run over whole vectors (zero padding) */
 #define NBP ((NB + 3) / 4 * 4)
+#define TEXT_(x) #x
+#define TEXT(x) TEXT_(x)         /* a macro's value as a string literal */
 #define NYP ((NY + 3) / 4 * 4)
 
 #define INSTANCE_MAGIC 0x464c5853u  /* "FLXS" */
@@ -86,10 +99,10 @@
 #define MESSAGE_SIZE 640
 
 #define SERIAL_MAGIC "FLXNATS"      /* 8 bytes with its NUL */
-#define SERIAL_VERSION 1u
+#define SERIAL_VERSION 2u          /* 2: n_modes in the header */
 #define SERIAL_BYTE_ORDER 0x01020304u
 #define SERIAL_GUID_SIZE 48
-#define SERIAL_HEADER_SIZE (8 + 6 * 4 + SERIAL_GUID_SIZE)
+#define SERIAL_HEADER_SIZE (8 + 7 * 4 + SERIAL_GUID_SIZE)
 #define SERIAL_SIZE (SERIAL_HEADER_SIZE + 8 * (2 + NU + NX))
 
 /* -- modes of the FMI 2.0 state machine ------------------------------------ */
@@ -112,6 +125,7 @@ enum {
 /* what an FMU state holds: everything that evolves */
 typedef struct {
     int mode;
+    int n_modes;            /* flexible modes kept, 0 .. FLEXSAT_N_FLEXIBLE (fixed parameter) */
     double time;
     double zeta;
     double u[NU];
@@ -136,6 +150,7 @@ typedef struct {
     int log_errors;          /* category logStatusError (on unless turned off) */
     int log_calls;           /* category logCalls */
     Dynamic d;
+    int layout_n_modes;      /* the n_modes the output gains and the step's factors below are laid out for */
     /* exact zero-order hold of the last step size and zeta, laid out for loops over the blocks j
      * (contiguous in j, zero past NB): the step is a few vector loops */
     int cache_valid;
@@ -274,9 +289,16 @@ static int require_type(Instance *s, const char *function, fmi2Type type) {
 
 /* -- the model ------------------------------------------------------------------- */
 
+/* The blocks kept: the rigid-body blocks and the first n_modes flexible ones (j < kept); the others are
+ * dropped: no input reaches them, no output reads them, their states are held at 0. */
+static int kept_blocks(const Dynamic *d) {
+    return FLEXSAT_N_RIGID + d->n_modes;
+}
+
 static void set_start_values(Instance *s) {
     int k;
     s->d.time = 0.0;
+    s->d.n_modes = FLEXSAT_N_FLEXIBLE;
     s->d.zeta = FLEXSAT_ZETA_DEFAULT;
     for (k = 0; k < NU; k++) s->d.u[k] = 0.0;
     for (k = 0; k < NX; k++) s->d.x[k] = 0.0;
@@ -289,14 +311,15 @@ static int zeta_in_range(double zeta) {
 
 static double output(const Instance *s, int k) {
     double y = 0.0;
-    int j;
-    for (j = 0; j < NB; j++)
+    int j, kept = kept_blocks(&s->d);
+    for (j = 0; j < kept; j++)
         y += flexsat_c_position[k][j] * s->d.x[2 * j] + flexsat_c_velocity[k][j] * s->d.x[2 * j + 1];
     return y;
 }
 
 /* Every output into s->y, with for each output k the same sums as output(s, k): y_k = 0, then
- * y_k += C[k][2j] q_j + C[k][2j + 1] dq_j for j = 0, 1, ... in that order, so the same values to the bit.
+ * y_k += C[k][2j] q_j + C[k][2j + 1] dq_j for j = 0, 1, ... in that order, so the same values to the bit
+ * (a block dropped by n_modes has zero gains here and zero states: its terms are +0, which change no sum).
  * Eight outputs at a time (the transposed gains, contiguous in k), in independent accumulators; for a
  * group of outputs whose velocity gains are all zero (usually all but the rates) the term is C[k][2j] q_j
  * alone: dropping the product 0 dq_j (+-0, the states are finite) changes no sum, since (rounding to
@@ -346,20 +369,29 @@ static void all_outputs(Instance *s) {
 #undef OUTPUT_TERM
 #undef POSITION_TERM
 
-/* The transposed output gains and the zero padding of the step's factors (once per instance: the
- * importer's allocateMemory zeroes, but this does not rely on it). */
+/* The transposed output gains of the kept blocks (zero for the blocks n_modes drops and past NY) and the
+ * zero padding of the step's factors; invalidates the step's factors (compute_zoh zeroes the dropped
+ * blocks').  At instantiation and whenever n_modes changes (the importer's allocateMemory zeroes, but
+ * this does not rely on it). */
 static void set_layout(Instance *s) {
-    int i, j, k;
+    int i, j, k, kept = kept_blocks(&s->d);
     for (i = 0; i < NU; i++)
         for (j = NB; j < NBP; j++) s->gamma_b_q[i][j] = s->gamma_b_v[i][j] = 0.0;
     for (j = NB; j < NBP; j++) s->phi11[j] = s->phi12[j] = s->phi21[j] = s->phi22[j] = 0.0;
     for (k = 0; k < NYP / 4; k++) s->velocity_gains[k] = 0;
     for (j = 0; j < NB; j++)
         for (k = 0; k < NYP; k++) {
-            s->c_position_t[j][k] = k < NY ? flexsat_c_position[k][j] : 0.0;
-            s->c_velocity_t[j][k] = k < NY ? flexsat_c_velocity[k][j] : 0.0;
+            s->c_position_t[j][k] = k < NY && j < kept ? flexsat_c_position[k][j] : 0.0;
+            s->c_velocity_t[j][k] = k < NY && j < kept ? flexsat_c_velocity[k][j] : 0.0;
             if (s->c_velocity_t[j][k] != 0.0) s->velocity_gains[k / 4] = 1;
         }
+    s->layout_n_modes = s->d.n_modes;
+    s->cache_valid = 0;
+}
+
+/* After s->d.n_modes may have changed (fmi2SetInteger, fmi2SetFMUstate, fmi2Reset): the layout for it. */
+static void use_n_modes(Instance *s) {
+    if (s->layout_n_modes != s->d.n_modes) set_layout(s);
 }
 
 static double generalized_force(const Instance *s, int j) {
@@ -369,11 +401,12 @@ static double generalized_force(const Instance *s, int j) {
     return f;
 }
 
-/* der(x)[k] */
+/* der(x)[k]; 0 for a block dropped by n_modes (its states are held at 0) */
 static double derivative(const Instance *s, int k) {
     int j = k / 2;
     double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
     double damping;
+    if (j >= kept_blocks(&s->d)) return 0.0;
     if (k % 2 == 0) return v;
     damping = flexsat_omega[j] == 0.0 ? 0.0 : s->d.zeta;
     return -flexsat_omega_sq[j] * q - 2.0 * damping * flexsat_omega[j] * v + generalized_force(s, j);
@@ -397,14 +430,20 @@ static double one_minus_sinc(double c) {
     return 1 - sin(c) / c;
 }
 
-/* The exact zero-order hold of every block for step h (statespace.discretization.zoh_blocks).
+/* The exact zero-order hold of every block for step h (statespace.discretization.zoh_blocks); a block
+ * dropped by n_modes gets zero factors (its states, held at 0, stay +0).
  * Returns -1, or the first block whose factors are not finite (overflow: the cache is then invalid). */
 static int compute_zoh(Instance *s, double h) {
-    int j, i, finite;
+    int j, i, finite, kept = kept_blocks(&s->d);
     for (j = 0; j < NB; j++) {
         double w = flexsat_omega[j];
         double phi[4];           /* Phi_11, Phi_12, Phi_21, Phi_22 */
         double gamma_q, gamma_v;
+        if (j >= kept) {
+            s->phi11[j] = s->phi12[j] = s->phi21[j] = s->phi22[j] = 0.0;
+            for (i = 0; i < NU; i++) s->gamma_b_q[i][j] = s->gamma_b_v[i][j] = 0.0;
+            continue;
+        }
         if (w == 0.0) {
             phi[0] = 1.0; phi[1] = h; phi[2] = 0.0; phi[3] = 1.0;
             gamma_q = h * h / 2;
@@ -692,6 +731,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
 fmi2Status fmi2Reset(fmi2Component c) {
     GET_INSTANCE("fmi2Reset", MODE_ANY)
     set_start_values(s);
+    use_n_modes(s);
     s->d.mode = MODE_INSTANTIATED;
     return fmi2OK;
 }
@@ -761,7 +801,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
         if (vr[k] != FLEXSAT_VR_N_MODES)
             return fail(s, "fmi2GetInteger: vr[%u] = %u is not the value reference of an Integer variable",
                         (unsigned)k, (unsigned)vr[k]);
-        value[k] = FLEXSAT_N_FLEXIBLE;
+        value[k] = s->d.n_modes;
     }
     return fmi2OK;
 }
@@ -824,6 +864,11 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
             if (!is_finite(value[k]))
                 return fail(s, "fmi2SetReal: %s = %s must be a finite number (value not taken)",
                             real_name(kind, index), number(value[k], a, sizeof a));
+            if (index / 2 >= kept_blocks(&s->d) && value[k] != 0.0)
+                return fail(s, "fmi2SetReal: %s = %s: flexible mode %d is dropped by n_modes = %d (accepted "
+                               "range 0 .. %d), its states are held at 0 (value not taken)",
+                            real_name(kind, index), number(value[k], a, sizeof a),
+                            index / 2 - FLEXSAT_N_RIGID + 1, s->d.n_modes, FLEXSAT_N_FLEXIBLE);
             break;
         case VAR_OUTPUT:
         case VAR_DERIVATIVE:
@@ -832,6 +877,10 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
             return fail(s, "fmi2SetReal: %s is a constant built into the generated code of this FMU; "
                            "rebuild the FMU to change it", real_name(kind, index));
         default:
+            if (vr[k] == FLEXSAT_VR_N_MODES)
+                return fail(s, "fmi2SetReal: n_modes = %s: n_modes is an Integer parameter, set by fmi2SetInteger "
+                               "to an integer in 0 .. %d (value not taken)", number(value[k], a, sizeof a),
+                            FLEXSAT_N_FLEXIBLE);
             return fail(s, "fmi2SetReal: vr[%u] = %u is not the value reference of a Real variable",
                         (unsigned)k, (unsigned)vr[k]);
         }
@@ -840,20 +889,44 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         kind = real_kind(vr[k], &index);
         if (kind == VAR_INPUT) s->d.u[index] = value[k];
         else if (kind == VAR_ZETA) s->d.zeta = value[k];
-        else s->d.x[index] = value[k];
+        else s->d.x[index] = index / 2 >= kept_blocks(&s->d) ? 0.0 : value[k];   /* a dropped block's: +0 */
     }
     return fmi2OK;
 }
 
+/* n_modes, the only Integer: a fixed parameter, set before or during initialization; every value is
+ * checked before one is taken (a refused call changes nothing). */
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    GET_INSTANCE("fmi2SetInteger", MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_EVENT | MODE_STEP_COMPLETE)
-    (void)value;
+    size_t k;
+    int m;
+    char a[40];
+    GET_INSTANCE("fmi2SetInteger", MODE_ANY & ~MODE_ERROR)
     if (nvr == 0) return fmi2OK;
     NOT_NULL(vr, "fmi2SetInteger", "vr[]")
-    if (vr[0] == FLEXSAT_VR_N_MODES)
-        return fail(s, "fmi2SetInteger: n_modes is a constant built into the generated code of this FMU; "
-                       "rebuild the FMU to change it");
-    return fail(s, "fmi2SetInteger: vr[0] = %u is not the value reference of an Integer variable", (unsigned)vr[0]);
+    NOT_NULL(value, "fmi2SetInteger", "value[]")
+    for (k = 0; k < nvr; k++) {
+        if (vr[k] != FLEXSAT_VR_N_MODES)
+            return fail(s, "fmi2SetInteger: vr[%u] = %u is not the value reference of an Integer variable",
+                        (unsigned)k, (unsigned)vr[k]);
+        if (!(s->d.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION)))
+            return fail(s, "fmi2SetInteger: n_modes = %d: n_modes is a fixed parameter (accepted range 0 .. %d): "
+                           "it can be set only before or during initialization, not in %s (value not taken)",
+                        (int)value[k], FLEXSAT_N_FLEXIBLE, mode_name(s->d.mode));
+        if (value[k] < 0 || value[k] > FLEXSAT_N_FLEXIBLE)
+            return fail(s, "fmi2SetInteger: n_modes = %d out of range 0 .. %d (flexible modes kept, of the %d "
+                           "this FMU is compiled with; value not taken)", (int)value[k], FLEXSAT_N_FLEXIBLE,
+                        FLEXSAT_N_FLEXIBLE);
+    }
+    m = (int)value[nvr - 1];      /* the last one given is the one that holds */
+    for (k = 2 * (size_t)(FLEXSAT_N_RIGID + m); k < NX; k++)
+        if (s->d.x[k] != 0.0)
+            return fail(s, "fmi2SetInteger: n_modes = %d (accepted range 0 .. %d) would drop flexible mode %d, "
+                           "whose state %s = %s is not 0 (the states of a dropped mode are held at 0; value "
+                           "not taken)", m, FLEXSAT_N_FLEXIBLE, (int)(k / 2) - FLEXSAT_N_RIGID + 1,
+                        flexsat_state_names[k], number(s->d.x[k], a, sizeof a));
+    s->d.n_modes = m;
+    use_n_modes(s);
+    return fmi2OK;
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
@@ -886,8 +959,12 @@ static const char *check_dynamic(const Dynamic *d, fmi2Type type) {
     if (!mode_valid_for(type, d->mode)) return "its mode is not one of this interface type";
     if (!is_finite(d->time)) return "its time is not finite";
     if (!zeta_in_range(d->zeta)) return "its zeta is out of range [0, 1)";
+    if (d->n_modes < 0 || d->n_modes > FLEXSAT_N_FLEXIBLE)
+        return "its n_modes is out of range 0 .. " TEXT(FLEXSAT_N_FLEXIBLE);
     for (k = 0; k < NU; k++) if (!is_finite(d->u[k])) return "an input is not finite";
     for (k = 0; k < NX; k++) if (!is_finite(d->x[k])) return "a state is not finite";
+    for (k = 2 * kept_blocks(d); k < NX; k++)
+        if (d->x[k] != 0.0) return "a state of a mode dropped by its n_modes is not 0";
     return NULL;
 }
 
@@ -928,6 +1005,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     problem = check_dynamic(&p->d, s->type);
     if (problem) return fail(s, "fmi2SetFMUstate: invalid FMU state: %s", problem);
     s->d = p->d;
+    use_n_modes(s);
     return fmi2OK;
 }
 
@@ -999,6 +1077,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     put_u32(out, &at, (unsigned)NX);
     put_u32(out, &at, (unsigned)p->type);
     put_u32(out, &at, (unsigned)p->d.mode);
+    put_u32(out, &at, (unsigned)p->d.n_modes);
     memset(guid, 0, sizeof guid);
     strncpy(guid, FLEXSAT_GUID, sizeof guid - 1);
     memcpy(out + at, guid, SERIAL_GUID_SIZE);
@@ -1014,7 +1093,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
                                    fmi2FMUstate *FMUstate) {
     const unsigned char *in = (const unsigned char *)serializedState;
     size_t at = 8;
-    uint32_t version, order, total, states, type;
+    uint32_t version, order, total, states, type, modes;
     char guid[SERIAL_GUID_SIZE];
     SavedState decoded, *p;
     const char *problem;
@@ -1032,6 +1111,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     type = get_u32(in, &at);
     memset(&decoded, 0, sizeof decoded);
     decoded.d.mode = (int)get_u32(in, &at);  /* checked by check_dynamic */
+    modes = get_u32(in, &at);
+    decoded.d.n_modes = modes <= (uint32_t)FLEXSAT_N_FLEXIBLE ? (int)modes : -1;  /* -1: refused there */
     memcpy(guid, in + at, SERIAL_GUID_SIZE);
     guid[SERIAL_GUID_SIZE - 1] = '\0';
     at += SERIAL_GUID_SIZE;
@@ -1136,6 +1217,7 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
             return fail(s, "fmi2SetContinuousStates: x[%u] (%s) = %s must be a finite number (states not taken)",
                         (unsigned)k, flexsat_state_names[k], number(x[k], a, sizeof a));
     for (k = 0; k < nx; k++) s->d.x[k] = x[k];
+    for (k = 2 * (size_t)kept_blocks(&s->d); k < nx; k++) s->d.x[k] = 0.0;  /* dropped by n_modes: held at 0 */
     return fmi2OK;
 }
 
