@@ -24,7 +24,7 @@ demo: $(STAMP)
 	$(VENV)/bin/python scenarios/ats_d_thruster.py --out out/ats_d_thruster
 
 test: $(STAMP)
-	$(VENV)/bin/python -m pytest
+	$(VENV)/bin/python -m pytest --durations=25
 	$(MAKE) --no-print-directory test-fmu-debug
 
 test-fmu-debug: $(STAMP)

@@ -361,3 +361,13 @@ def test_station_descriptions_name_each_direction_and_the_unit():
     _, outputs = general_signals(_hand_satellite(), [BoomStation("s", "mast", 1.5, "deflection")])
     assert outputs["s_1"][1] == "elastic deflection from the body-fixed line along a1 of mast at 1.5 m from its root"
     assert outputs["s_2"][1] == "elastic deflection from the body-fixed line along a2 of mast at 1.5 m from its root"
+
+
+def test_modes_needed_on_the_three_axis_plant():
+    from statespace.convergence import modes_needed, truncation_error
+    sat = Satellite.from_toml("examples/four_booms_3d.toml")
+    band = (0.05, 3.0)
+    n = modes_needed(sat, "attitude_x", "torque_x", band, 0.01, max_modes=30, reference_modes=40)
+    assert n is not None and n > 0
+    assert truncation_error(sat, "attitude_x", "torque_x", band, n, reference_modes=40) <= 0.01
+    assert truncation_error(sat, "attitude_x", "torque_x", band, n - 1, reference_modes=40) > 0.01
