@@ -18,7 +18,7 @@ The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
 - ``sources/modal_data.h`` (generated): the natural frequency of every
   modal block, the input gains ``b_j`` (the velocity rows of B), the output
   gains on the positions and velocities (C), the default zeta, the value
-  references and variable names, the GUID, and a comment naming the
+  references and variable names, the GUID (see below), and a comment naming the
   satellite, its quantities (a general satellite: its booms, its number of
   thrusters and a sha256 of its SI description) and a hash of the modal data.
 - ``sources/flexsat_native_plant.c`` (fixed, from ``fmu/native/``): every
@@ -76,6 +76,24 @@ deflection or bending_moment (outputs NAME_1, NAME_2, along the boom's a1
 and a2), twist [rad] or torsional_moment (output NAME), DISTANCE in m from
 the root of the boom named BOOM.
 
+Bounds and defaults, as importers check them: ``zeta`` has min 0 and max
+the largest double below 1 (``ZETA_MAX``: FMI's max is inclusive, the
+accepted range [0, 1) is open at 1, which fmi2SetReal enforces), ``n_modes``
+min 0 and max N; each satellite constant has min 0, or the smallest positive
+double where `statespace.Satellite` requires it > 0 (boom length, mass per
+length, bending stiffness).  The ``DefaultExperiment`` is startTime 0,
+stopTime ``DEFAULT_STOP`` (1000 s) and stepSize ``DEFAULT_STEP`` (the default
+communication step, 0.1 s).  Outputs in rad (attitude, twist stations) have
+the display unit deg, outputs in rad/s (rate) deg/s (``DisplayUnit`` with
+factor 180/pi).  ``generationTool`` is ``flexsat <version> (fmu.native)``, the
+version of the installed project flexsat (else pyproject.toml's).
+
+The GUID is a fingerprint (`_fingerprint`): a UUID (version 8) from the
+sha256 of the generated modal_data.h and the model description (each with
+the GUID left out), the C template, the FMI headers, the nominal input and
+the compiler flags: two identical builds get the same GUID (reproducible),
+builds that differ in any of these (e.g. the nominal input) different ones.
+
 The states' ``nominal`` values (and fmi2GetNominalsOfContinuousStates) are
 each mode's response to a ``nominal_input`` (default 1e-3 N or N m) on its
 strongest input, so that a Model Exchange importer's absolute tolerances
@@ -88,7 +106,14 @@ not taken.  A step that would overflow (zero-order-hold factors or states not
 finite: a communication step past about 1e154 s, or states past about 1e300)
 and a read of an output or derivative that is not finite: fmi2Error with a
 logged message, and the instance is left as it was (no error state), so that
-the importer can retry with a smaller step or restore an FMU state.  See
+the importer can retry with a smaller step or restore an FMU state.
+fmi2DoStep is synchronous (never fmi2Pending): a status kind the
+fmi2Get*Status functions cannot provide (all but fmi2LastSuccessfulTime of
+fmi2GetRealStatus and fmi2Terminated of fmi2GetBooleanStatus) returns
+fmi2Discard, as FMI 2.0 (2.1.3) says for a status the slave cannot return,
+logged in debug mode only (category logStatusDiscard), the instance left as
+it was.  fmi2SetDebugLogging with an unknown category takes the known ones,
+logs a warning naming it (logStatusWarning) and returns fmi2Warning.  See
 fmu/native/flexsat_native_plant.c for the state machine.
 
 Inputs of a build are checked before any work, each error naming the
@@ -135,6 +160,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from statespace.limits import MAX_MODES, MAX_STATIONS
+from statespace.satellite import _PARAMETERS as _SATELLITE_PARAMETERS
 from statespace.signals import FMI_BASE_UNITS, INPUTS, OUTPUTS, SATELLITE_QUANTITIES, fmi_unit
 from statespace.validation import count_at_least
 
@@ -145,14 +171,40 @@ SOURCE_NAME = "flexsat_native_plant.c"
 HEADER_NAME = "modal_data.h"
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 MODEL_IDENTIFIER = "flexsat_native_plant"
-GENERATION_TOOL = "flexsat fmu.native"
-DEFAULT_STEP = 0.1
+DEFAULT_STEP = 0.1       # s: the DefaultExperiment's stepSize (the default communication step)
+DEFAULT_STOP = 1000.0    # s: the DefaultExperiment's stopTime (a few periods of the slowest ATS-D mode)
 DEFAULT_MODES = 10
 DEFAULT_ZETA = 1e-3
 NOMINAL_INPUT = 1e-3     # N, N m: the input scale behind the states' nominal values
 
 #: unit name -> exponents of the SI base units (one table for every FMU: statespace.signals)
 UNITS = FMI_BASE_UNITS
+#: unit name -> (display unit, factor): displayed value = factor * value (FMI 2.0 DisplayUnit); every output in
+#: rad (attitude, twist) is displayed in deg, every output in rad/s (rate) in deg/s
+DISPLAY_UNITS = {"rad": ("deg", 180 / math.pi), "rad/s": ("deg/s", 180 / math.pi)}
+#: the largest double below 1: zeta's max (the accepted range [0, 1) is open at 1; FMI's max is inclusive)
+ZETA_MAX = math.nextafter(1.0, 0.0)
+#: the smallest positive double: the min of a satellite quantity that must be > 0 (FMI's min is inclusive)
+SMALLEST_POSITIVE = math.ulp(0.0)
+#: satellite quantity -> may it be 0 (`statespace.Satellite`: else it must be > 0); all must be finite
+CONSTANT_MAY_BE_ZERO = {name: may_be_zero for name, _, may_be_zero in _SATELLITE_PARAMETERS}
+#: a GUID's stand-in while the build inputs it fingerprints are hashed (`_fingerprint`)
+GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
+
+
+def _version():
+    """The version of the project flexsat: its installed metadata, else pyproject.toml's."""
+    from importlib import metadata
+    try:
+        return metadata.version("flexsat")
+    except metadata.PackageNotFoundError:
+        import tomllib
+        with open(HERE.parent / "pyproject.toml", "rb") as file:
+            return tomllib.load(file)["project"]["version"]
+
+
+VERSION = _version()
+GENERATION_TOOL = f"flexsat {VERSION} (fmu.native)"
 
 
 ZETA_DESCRIPTION = "viscous damping ratio of every flexible mode, in [0, 1)"
@@ -780,16 +832,18 @@ def _model_description(data, vr, guid, model_identifier):
 
     index = {}
     index["zeta"] = add("zeta", vr["zeta"], ZETA_DESCRIPTION, "parameter", "tunable", initial="exact",
-                        unit="1", min="0.0", start=repr(data["zeta"]))
+                        unit="1", min="0.0", max=repr(ZETA_MAX), start=repr(data["zeta"]))
     for k, (name, unit, description) in enumerate(data["inputs"]):
         index[name] = add(name, vr["input0"] + k, description, "input", "continuous", unit=unit, start="0.0")
     for k, (name, unit, description) in enumerate(data["outputs"]):
         index[name] = add(name, vr["output0"] + k, description, "output", "continuous", initial="calculated",
-                          unit=unit)
+                          unit=unit, displayUnit=DISPLAY_UNITS[unit][0] if unit in DISPLAY_UNITS else None)
     for k, (name, unit, text) in enumerate(data["constants"]):
         index[name] = add(name, vr["constant0"] + k,
                           f"{text} ({unit.replace('.', ' ')}; built into this FMU: {_xml_text(sat.name)})",
-                          "local", "constant", initial="exact", unit=unit, start=repr(data["constant_values"][k]))
+                          "local", "constant", initial="exact", unit=unit,
+                          min="0.0" if CONSTANT_MAY_BE_ZERO[name] else repr(SMALLEST_POSITIVE),
+                          start=repr(data["constant_values"][k]))
     index["n_modes"] = add("n_modes", vr["n_modes"], N_MODES_DESCRIPTION.format(n=data["modes"]), "parameter",
                            "fixed", kind="Integer", initial="exact", min="0", max=str(data["modes"]),
                            start=str(data["modes"]))
@@ -806,13 +860,22 @@ def _model_description(data, vr, guid, model_identifier):
     for name in used:
         unit = ET.SubElement(units, "Unit", name=name)
         ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        if name in DISPLAY_UNITS:
+            display, factor = DISPLAY_UNITS[name]
+            ET.SubElement(unit, "DisplayUnit", name=display, factor=repr(factor))
     categories = ET.SubElement(root, "LogCategories")
     ET.SubElement(categories, "Category", name="logStatusError",
                   description="Errors: every fmi2Error, naming the function, the variable and the value "
                               "(on by default)")
+    ET.SubElement(categories, "Category", name="logStatusWarning",
+                  description="Warnings: every fmi2Warning (an unknown log category; on by default)")
+    ET.SubElement(categories, "Category", name="logStatusDiscard",
+                  description="Discards: every fmi2Discard (a status an fmi2Get*Status call cannot provide; shown "
+                              "in debug mode only)")
     ET.SubElement(categories, "Category", name="logCalls", description="Trace of the FMI calls (debug logging)")
     ET.SubElement(categories, "Category", name="logAll", description="All of the above")
-    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stepSize=repr(DEFAULT_STEP))
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime=repr(DEFAULT_STOP),
+                  stepSize=repr(DEFAULT_STEP))
 
     model_variables = ET.SubElement(root, "ModelVariables")
     for attributes, kind, typed in variables:
@@ -946,6 +1009,23 @@ def _compile(compiler, sources, output, source=None):
     return result.stderr.strip()
 
 
+def _fingerprint(header, description, template, nominal_input):
+    """The GUID: a UUID (version 8, RFC 9562: custom) from the sha256 of every build input that changes the
+    binary or its data: the generated modal_data.h and the model description (each with `GUID_PLACEHOLDER`
+    for the GUID), the C template, the FMI headers, the nominal input and the compiler flags.  Identical
+    builds get the same GUID; any other build another one."""
+    digest = hashlib.sha256()
+    flags = compile_command("CC", "SOURCE", "OUTPUT")[1:-4] + ["-lm"]     # without the compiler and the paths
+    parts = [header.encode("ascii"), description, template, *(fmi_header(h) for h in FMI_HEADERS),
+             repr(float(nominal_input)).encode(), " ".join(flags).encode()]
+    for part in parts:      # each part's length first: no two different lists of parts hash alike
+        digest.update(len(part).to_bytes(8, "little") + part)
+    value = int.from_bytes(digest.digest()[:16], "big")
+    value = (value & ~(0xF << 76)) | (0x8 << 76)        # version 8
+    value = (value & ~(0x3 << 62)) | (0x2 << 62)        # variant RFC 9562
+    return "{" + str(uuid.UUID(int=value)) + "}"
+
+
 def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out_dir=".", stations=(),
                      name=MODEL_IDENTIFIER, compiler=None, nominal_input=NOMINAL_INPUT):
     """Generate, compile and package the native plant FMU.
@@ -1034,8 +1114,8 @@ def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_in
             vr = _layout(data)
             data_hash = _data_hash(data)
             template = TEMPLATE.read_bytes()
-            guid_digest = hashlib.sha256(data_hash.encode() + name.encode() + template).digest()
-            guid = "{" + str(uuid.UUID(bytes=guid_digest[:16], version=4)) + "}"
+            guid = _fingerprint(_header(data, vr, GUID_PLACEHOLDER, name, data_hash),
+                                _model_description(data, vr, GUID_PLACEHOLDER, name), template, nominal_input)
             header = _header(data, vr, guid, name, data_hash)
             description = _model_description(data, vr, guid, name)
             with tempfile.TemporaryDirectory(prefix="flexsat_native_") as tmp:

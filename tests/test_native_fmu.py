@@ -1168,3 +1168,130 @@ def test_a_missing_tool_fails_the_run_in_ci_and_skips_elsewhere(monkeypatch):
     monkeypatch.setattr(conftest, "IN_CI", False)
     with pytest.raises(pytest.skip.Exception):
         conftest.require_tool("no-such-tool-flexsat")
+
+
+# -- conformance: what every importer checks (issue "FMUs that every tool accepts") -----------
+
+FMI_OK, FMI_WARNING, FMI_DISCARD = 0, 1, 2
+DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME, TERMINATED = 0, 1, 2, 3     # fmi2StatusKind
+
+
+def raw_status_call(fmu, function, kind, value_type):
+    """fmi2Get<Type>Status called directly (fmpy raises on fmi2Discard): (status, value)."""
+    call = getattr(fmu.dll, function)
+    call.argtypes, call.restype = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(value_type)], ctypes.c_int
+    value = value_type()
+    return call(fmu.component, kind, ctypes.byref(value)), value
+
+
+STATUS_FUNCTIONS = {"fmi2GetStatus": ctypes.c_int, "fmi2GetRealStatus": ctypes.c_double,
+                    "fmi2GetIntegerStatus": ctypes.c_int, "fmi2GetBooleanStatus": ctypes.c_int,
+                    "fmi2GetStringStatus": ctypes.c_char_p}
+#: function -> the status kinds it cannot provide (fmi2DoStep is synchronous: never fmi2Pending)
+UNSUPPORTED_KINDS = {"fmi2GetStatus": (DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME, TERMINATED),
+                     "fmi2GetRealStatus": (DO_STEP_STATUS, PENDING_STATUS, TERMINATED),
+                     "fmi2GetIntegerStatus": (DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME, TERMINATED),
+                     "fmi2GetBooleanStatus": (DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME),
+                     "fmi2GetStringStatus": (DO_STEP_STATUS, PENDING_STATUS, LAST_SUCCESSFUL_TIME, TERMINATED)}
+
+
+@pytest.mark.parametrize("logging_on", [False, True])
+@pytest.mark.parametrize("function", list(STATUS_FUNCTIONS))
+def test_an_unsupported_status_kind_is_discarded_and_the_instance_goes_on(open_instance, vr, function, logging_on):
+    """FMI 2.0, 2.1.3: fmi2Discard "is returned also if the slave is not able to return the required status
+    information"; the message is shown in debug mode only; the next step is taken."""
+    fmu, logger = open_instance("cs")
+    if logging_on:
+        fmu.setDebugLogging(True, [])
+    initialize(fmu, vr)
+    fmu.doStep(0.0, 0.1)
+    for kind in UNSUPPORTED_KINDS[function]:
+        status, _ = raw_status_call(fmu, function, kind, STATUS_FUNCTIONS[function])
+        assert status == FMI_DISCARD, (function, kind)
+    fmu.doStep(0.1, 0.1)                                 # not in an error state
+    assert fmu.getRealStatus(LAST_SUCCESSFUL_TIME) == pytest.approx(0.2)
+    assert fmu.getBooleanStatus(TERMINATED) is False
+    discards = [m for m in logger.messages if m[1] == FMI_DISCARD]
+    assert not logger.errors()
+    if logging_on:
+        assert len(discards) == len(UNSUPPORTED_KINDS[function])
+        assert all(m[2] == "logStatusDiscard" and m[3].startswith(f"{function}: status kind") for m in discards)
+    else:
+        assert discards == []
+
+
+def test_an_unknown_log_category_is_a_warning_and_the_known_ones_are_taken(open_instance, vr):
+    fmu, logger = open_instance("cs")
+    set_debug_logging = fmu.dll.fmi2SetDebugLogging
+    set_debug_logging.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_size_t, ctypes.POINTER(ctypes.c_char_p)]
+    set_debug_logging.restype = ctypes.c_int
+    categories = (ctypes.c_char_p * 2)(b"logEvents", b"logCalls")
+    assert set_debug_logging(fmu.component, 1, 2, categories) == FMI_WARNING
+    warnings_ = [m for m in logger.messages if m[1] == FMI_WARNING]
+    assert len(warnings_) == 1 and warnings_[0][2] == "logStatusWarning"
+    assert 'unknown log category "logEvents" ignored' in warnings_[0][3]
+    initialize(fmu, vr)                                  # the instance goes on, logCalls is on
+    fmu.doStep(0.0, 0.1)
+    assert any(m[2] == "logCalls" for m in logger.messages)
+    assert not logger.errors()
+
+
+def test_log_categories_are_declared(description):
+    assert [c.name for c in description.logCategories] == ["logStatusError", "logStatusWarning", "logStatusDiscard",
+                                                         "logCalls", "logAll"]
+
+
+def test_bounds_default_experiment_display_units_and_generation_tool(ats_d_fmu, description):
+    from importlib import metadata
+
+    import math
+    by_name = {v.name: v for v in description.modelVariables}
+    assert (by_name["n_modes"].min, by_name["n_modes"].max) == ("0", "10")
+    zeta = by_name["zeta"]
+    assert float(zeta.min) == 0 and float(zeta.max) == math.nextafter(1.0, 0.0) < 1
+    satellite = Satellite.ats_d().to_si()
+    positive = {"boom_length", "boom_mass_per_length", "boom_bending_stiffness"}
+    for name in ("body_mass", "body_inertia", "body_radius", "tip_mass", *positive):
+        variable = by_name[name]
+        assert float(variable.start) == getattr(satellite, name)
+        assert variable.min is not None and (float(variable.min) > 0) == (name in positive), name
+        assert float(variable.min) <= float(variable.start)
+    experiment = description.defaultExperiment
+    assert (float(experiment.startTime), float(experiment.stopTime), float(experiment.stepSize)) == (0, 1000, 0.1)
+    units = {u.name: u for u in description.unitDefinitions}
+    for unit, display in (("rad", "deg"), ("rad/s", "deg/s")):
+        (shown,) = units[unit].displayUnits
+        assert shown.name == display and shown.factor == pytest.approx(180 / math.pi, rel=1e-15)
+    assert by_name["attitude"].declaredType is None
+    assert (by_name["attitude"].displayUnit, by_name["rate"].displayUnit) == ("deg", "deg/s")
+    assert by_name["translation"].displayUnit is None
+    assert description.generationTool == f"flexsat {metadata.version('flexsat')} (fmu.native)"
+    assert validate_fmu(str(ats_d_fmu)) == []            # fmpy's schema check and its rules
+
+
+def test_guid_is_a_fingerprint_of_the_build(ats_d_fmu, description, tmp_path):
+    """Identical builds get the same GUID (reproducible, here the command line and the API), a build that
+    differs in its nominal input another one, formatted {8-4-4-4-12} (a UUID)."""
+    same = build_native_fmu(out_dir=tmp_path / "same")
+    other = build_native_fmu(out_dir=tmp_path / "other", nominal_input=2e-3)
+    guids = [read_model_description(str(p)).guid for p in (ats_d_fmu, same, other)]
+    assert guids[0] == description.guid == guids[1] != guids[2]
+    for guid in guids:
+        assert re.fullmatch(r"\{[0-9a-f]{8}-[0-9a-f]{4}-8[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}\}", guid)
+    with zipfile.ZipFile(same) as archive:
+        assert f'#define FLEXSAT_GUID "{guids[1]}"'.encode() in archive.read("sources/modal_data.h")
+    assert validate_fmu(str(other)) == []
+
+
+def test_guid_changes_with_the_template_and_the_compiler_flags(monkeypatch):
+    import fmu.native as native
+    args = ("/* header */", b"<description/>", b"/* template */", 1e-3)
+    base = native._fingerprint(*args)
+    assert native._fingerprint(*args) == base
+    assert native._fingerprint("/* header 2 */", *args[1:]) != base
+    assert native._fingerprint(args[0], b"<description />", *args[2:]) != base
+    assert native._fingerprint(*args[:2], b"/* template 2 */", args[3]) != base
+    assert native._fingerprint(*args[:3], 2e-3) != base
+    original = native.compile_command
+    monkeypatch.setattr(native, "compile_command", lambda *a, **k: original(*a, extra=("-ffast-math",), **k))
+    assert native._fingerprint(*args) != base

@@ -187,6 +187,15 @@ def test_validate_fmu_reports_no_problem(built):
     assert validate_fmu(str(built.path)) == []
 
 
+def test_angles_and_rates_are_displayed_in_degrees_and_zeta_is_bounded(built):
+    by_name = {v.name: v for v in built.description.modelVariables}
+    for axis in "xyz":
+        assert (by_name[f"attitude_{axis}"].displayUnit, by_name[f"rate_{axis}"].displayUnit) == ("deg", "deg/s")
+        assert by_name[f"translation_{axis}"].displayUnit is None
+    assert float(by_name["zeta"].max) < 1 and by_name["n_modes"].max is not None
+    assert float(built.description.defaultExperiment.stopTime) > 0
+
+
 def test_variables_are_the_general_signals_with_their_si_units(built):
     inputs, outputs = general_signals(built.satellite, built.stations)
     assert list(inputs) == built.inputs and list(outputs) == built.outputs

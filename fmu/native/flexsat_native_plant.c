@@ -149,6 +149,8 @@ typedef struct {
     int logging_on;
     int log_errors;          /* category logStatusError (on unless turned off) */
     int log_calls;           /* category logCalls */
+    int log_warnings;        /* category logStatusWarning (on unless turned off) */
+    int log_discards;        /* category logStatusDiscard (shown in debug mode only, FMI 2.0 2.1.3) */
     Dynamic d;
     int layout_n_modes;      /* the n_modes the output gains and the step's factors below are laid out for */
     /* exact zero-order hold of the last step size and zeta, laid out for loops over the blocks j
@@ -222,6 +224,30 @@ static fmi2Status refuse(Instance *s, const char *format, ...) {
         va_end(args);
     }
     return fmi2Error;
+}
+
+/* Log a warning (category logStatusWarning) and return fmi2Warning: the call did its work. */
+static fmi2Status warn(Instance *s, const char *format, ...) {
+    va_list args;
+    if (s->log_warnings) {
+        va_start(args, format);
+        emit(s->logger, s->environment, s->name, fmi2Warning, "logStatusWarning", format, args);
+        va_end(args);
+    }
+    return fmi2Warning;
+}
+
+/* Return fmi2Discard, leaving the instance as it was: a status the slave cannot provide (FMI 2.0, 2.1.3:
+ * "fmi2Discard is returned also if the slave is not able to return the required status information");
+ * the message is logged in debug mode only (loggingOn), category logStatusDiscard. */
+static fmi2Status discard(Instance *s, const char *format, ...) {
+    va_list args;
+    if (s->logging_on && s->log_discards) {
+        va_start(args, format);
+        emit(s->logger, s->environment, s->name, fmi2Discard, "logStatusDiscard", format, args);
+        va_end(args);
+    }
+    return fmi2Discard;
 }
 
 /* A double, shortest of %.15g / %.17g that reads back exactly. */
@@ -581,29 +607,44 @@ const char *fmi2GetVersion(void) {
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
     size_t k;
-    int errors, calls;
+    int errors, calls, warnings, discards, unknown = 0;
     GET_INSTANCE("fmi2SetDebugLogging", MODE_ANY)
     if (nCategories > 0 && !categories) return fail(s, "fmi2SetDebugLogging: categories must not be NULL");
     if (nCategories == 0) {
         s->logging_on = loggingOn ? 1 : 0;
         s->log_calls = s->logging_on;
-        s->log_errors = 1;
+        s->log_errors = s->log_warnings = s->log_discards = 1;
         return fmi2OK;
     }
     errors = s->log_errors;
     calls = s->log_calls;
+    warnings = s->log_warnings;
+    discards = s->log_discards;
     for (k = 0; k < nCategories; k++) {
         const char *name = categories[k];
         if (!name) return fail(s, "fmi2SetDebugLogging: categories[%u] is NULL", (unsigned)k);
         if (strcmp(name, "logStatusError") == 0) errors = loggingOn ? 1 : 0;
+        else if (strcmp(name, "logStatusWarning") == 0) warnings = loggingOn ? 1 : 0;
+        else if (strcmp(name, "logStatusDiscard") == 0) discards = loggingOn ? 1 : 0;
         else if (strcmp(name, "logCalls") == 0) calls = loggingOn ? 1 : 0;
-        else if (strcmp(name, "logAll") == 0) errors = calls = loggingOn ? 1 : 0;
-        else return fail(s, "fmi2SetDebugLogging: unknown log category \"%s\" (known: logStatusError, "
-                            "logCalls, logAll)", name);
+        else if (strcmp(name, "logAll") == 0) errors = calls = warnings = discards = loggingOn ? 1 : 0;
+        else unknown = 1;          /* warned about below, once the known ones are taken */
     }
     s->log_errors = errors;
     s->log_calls = calls;
+    s->log_warnings = warnings;
+    s->log_discards = discards;
     if (loggingOn) s->logging_on = 1;
+    if (unknown) {
+        for (k = 0; k < nCategories; k++) {
+            const char *name = categories[k];
+            if (strcmp(name, "logStatusError") && strcmp(name, "logStatusWarning") && strcmp(name, "logStatusDiscard")
+                    && strcmp(name, "logCalls") && strcmp(name, "logAll"))
+                warn(s, "fmi2SetDebugLogging: unknown log category \"%s\" ignored (known: logStatusError, "
+                        "logStatusWarning, logStatusDiscard, logCalls, logAll)", name);
+        }
+        return fmi2Warning;
+    }
     return fmi2OK;
 }
 
@@ -668,7 +709,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     s->environment = functions->componentEnvironment;
     s->logging_on = loggingOn ? 1 : 0;
     s->log_calls = s->logging_on;
-    s->log_errors = 1;
+    s->log_errors = s->log_warnings = s->log_discards = 1;
     set_start_values(s);
     set_layout(s);
     s->d.mode = MODE_INSTANTIATED;
@@ -1331,14 +1372,16 @@ fmi2Status fmi2CancelStep(fmi2Component c) {
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s_, fmi2Status *value) {
     GET_TYPED_INSTANCE("fmi2GetStatus", fmi2CoSimulation, MODE_ANY)
     (void)value;
-    return fail(s, "fmi2GetStatus: status kind %d is not provided (fmi2DoStep is synchronous)", (int)s_);
+    return discard(s, "fmi2GetStatus: status kind %d is not provided (fmi2DoStep is synchronous, never "
+                      "fmi2Pending)", (int)s_);
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s_, fmi2Real *value) {
     GET_TYPED_INSTANCE("fmi2GetRealStatus", fmi2CoSimulation, MODE_STEP_COMPLETE | MODE_TERMINATED)
     NOT_NULL(value, "fmi2GetRealStatus", "value")
     if (s_ != fmi2LastSuccessfulTime)
-        return fail(s, "fmi2GetRealStatus: status kind %d is not provided (only fmi2LastSuccessfulTime)", (int)s_);
+        return discard(s, "fmi2GetRealStatus: status kind %d is not provided (only fmi2LastSuccessfulTime)",
+                       (int)s_);
     *value = s->d.time;
     return fmi2OK;
 }
@@ -1346,14 +1389,15 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s_, fmi2Real 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s_, fmi2Integer *value) {
     GET_TYPED_INSTANCE("fmi2GetIntegerStatus", fmi2CoSimulation, MODE_ANY)
     (void)value;
-    return fail(s, "fmi2GetIntegerStatus: status kind %d is not provided", (int)s_);
+    return discard(s, "fmi2GetIntegerStatus: status kind %d is not provided (no Integer status)", (int)s_);
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s_, fmi2Boolean *value) {
     GET_TYPED_INSTANCE("fmi2GetBooleanStatus", fmi2CoSimulation, MODE_STEP_COMPLETE | MODE_TERMINATED)
     NOT_NULL(value, "fmi2GetBooleanStatus", "value")
     if (s_ != fmi2Terminated)
-        return fail(s, "fmi2GetBooleanStatus: status kind %d is not provided (only fmi2Terminated)", (int)s_);
+        return discard(s, "fmi2GetBooleanStatus: status kind %d is not provided (only fmi2Terminated)",
+                       (int)s_);
     *value = fmi2False;
     return fmi2OK;
 }
@@ -1361,5 +1405,6 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s_, fmi2Bo
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s_, fmi2String *value) {
     GET_TYPED_INSTANCE("fmi2GetStringStatus", fmi2CoSimulation, MODE_ANY)
     (void)value;
-    return fail(s, "fmi2GetStringStatus: status kind %d is not provided", (int)s_);
+    return discard(s, "fmi2GetStringStatus: status kind %d is not provided (fmi2DoStep is synchronous, never "
+                      "fmi2Pending)", (int)s_);
 }
