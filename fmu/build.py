@@ -95,6 +95,17 @@ pythonfmu version: the slaves compensate for the reference counting of
 pythonfmu 0.7.0's binary (see fmu/slaves/flexsat_plant.py), which every FMU
 carries; the build refuses any other version (`SUPPORTED_PYTHONFMU`).
 
+The model description: the slaves complete pythonfmu's (units, display
+units, bounds, DefaultExperiment, ModelStructure:
+`flexsat_fmu_support.model_description`); the build then sets
+``generationTool`` (flexsat and its version) and replaces pythonfmu's
+time-based GUID (``uuid1``) by a fingerprint, ``{8-4-4-4-12}`` hex digits
+of a SHA-256 of the model description without GUID and date and of every
+other file of the FMU, pythonfmu's binary and the shim's source
+(`finish_model_description`): identical builds give the same GUID, other
+sources, satellites or start values another one.  Neither pythonfmu's
+binary nor the shim compares the GUID passed to fmi2Instantiate.
+
 Writing: every FMU is built in a private staging folder and moved into
 ``out`` in one `os.replace` of a file with a unique temporary name in the
 same folder, removed if anything fails.  So an FMU in ``out`` is always
@@ -103,7 +114,8 @@ complete, and two builds into the same folder at once do not collide
 """
 
 __all__ = ["build_fmus", "FMUS", "THREE_AXIS_MODELS", "source_tag", "SUPPORTED_PYTHONFMU", "configure_plant",
-           "PlantConfiguration", "read_satellite", "thruster_fmu_problem", "PLANT_RESOURCE", "BuildError"]
+           "PlantConfiguration", "read_satellite", "thruster_fmu_problem", "PLANT_RESOURCE", "BuildError",
+           "fingerprint_guid", "finish_model_description", "flexsat_version"]
 
 import ast
 import hashlib
@@ -111,6 +123,7 @@ import json
 import math
 import numbers
 import os
+import re
 import shutil
 import stat
 import subprocess
@@ -536,25 +549,95 @@ def _temporary_beside(path):
     return Path(name)
 
 
+def flexsat_version():
+    """The flexsat version (the installed distribution's, else pyproject.toml's)."""
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+        return version("flexsat")
+    except PackageNotFoundError:
+        import tomllib
+        return tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
+
+
+_GUID = re.compile(r'(<fmiModelDescription\b[^>]*?\sguid=")([^"]*)(")')
+_GENERATION_TOOL = re.compile(r'(<fmiModelDescription\b[^>]*?\sgenerationTool=")([^"]*)(")')
+_GENERATION_DATE = re.compile(r'\sgenerationDateAndTime="[^"]*"')
+
+
+def fingerprint_guid(model_description, inputs):
+    """The GUID of an FMU: a hash of its `model_description` (text) without GUID and date, and of `inputs`.
+
+    `inputs` is an iterable of (name, bytes): everything else the FMU is
+    built from.  The model description's ``guid`` and
+    ``generationDateAndTime`` attributes are left out (the one is the
+    result, the other differs between identical builds).  Formatted as FMI
+    GUIDs are, ``{8-4-4-4-12}`` hex digits (an RFC 9562 version 8 UUID: the
+    first 122 bits of a SHA-256).
+    """
+    digest = hashlib.sha256()
+    text = _GENERATION_DATE.sub("", _GUID.sub(r"\1\3", model_description, count=1), count=1)
+    for name, data in (("modelDescription.xml", text.encode("utf-8")), *sorted(inputs)):
+        for part in (name.encode("utf-8"), data):
+            digest.update(len(part).to_bytes(8, "big"))
+            digest.update(part)
+    h = digest.hexdigest()
+    h = h[:12] + "8" + h[13:16] + "89ab"[int(h[16], 16) & 3] + h[17:32]
+    return f"{{{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
+
+
+def finish_model_description(text, inputs):
+    """pythonfmu's modelDescription.xml `text` with flexsat's ``generationTool`` and the fingerprint GUID.
+
+    ``generationTool`` names flexsat and its version (and the pythonfmu it
+    is built with); the GUID is `fingerprint_guid` of the result and
+    `inputs`, so identical builds give the same GUID and FMUs built from
+    other sources, satellites or parameter start values different ones.
+    pythonfmu's binary and the status shim do not compare the GUID an
+    importer passes to fmi2Instantiate; importers read it from this file.
+    """
+    import pythonfmu
+    tool = f"flexsat {flexsat_version()} (PythonFMU {pythonfmu.__version__})"
+    text, found = _GENERATION_TOOL.subn(lambda m: m.group(1) + tool + m.group(3), text, count=1)
+    if not found:
+        raise BuildError("pythonfmu's modelDescription.xml has no generationTool attribute")
+    guid = fingerprint_guid(text, inputs)
+    text, found = _GUID.subn(lambda m: m.group(1) + guid + m.group(3), text, count=1)
+    if not found:
+        raise BuildError("pythonfmu's modelDescription.xml has no guid attribute")
+    return text
+
+
 def _install_shim(built, dest, model_identifier, shim):
     """Write `dest` from the FMU `built`: the shim becomes the binary, pythonfmu's binary moves beside it.
 
-    Written to a unique temporary file beside `dest`, then moved onto it in
-    one step; the temporary file is removed if anything fails.
+    The model description gets its GUID and ``generationTool``
+    (`finish_model_description`): the GUID's inputs are every file of the
+    FMU but the binaries (the staged sources, the pythonfmu copy, the
+    resources such as the satellite file), pythonfmu's binary and the
+    shim's source.  Written to a unique temporary file beside `dest`, then
+    moved onto it in one step; the temporary file is removed if anything
+    fails.
     """
     platform, extension = _platform()
     binary = f"binaries/{platform}/{model_identifier}.{extension}"
+    inner = f"binaries/{platform}/{INNER_LIBRARY}.{extension}"
     rewritten = _temporary_beside(dest)
     try:
         with zipfile.ZipFile(built) as source, zipfile.ZipFile(rewritten, "w", zipfile.ZIP_DEFLATED) as target:
             names = source.namelist()
             if binary not in names:
                 raise BuildError(f"pythonfmu wrote no {binary} into {built.name} (platform {platform})")
+            inputs = [(name, source.read(name)) for name in names
+                      if not name.startswith("binaries/") and name != "modelDescription.xml"]
+            inputs += [(inner, source.read(binary)), (str(SHIM_SOURCE.relative_to(REPO)), SHIM_SOURCE.read_bytes())]
             for item in source.infolist():
                 if item.filename.startswith("binaries/"):
                     continue
-                target.writestr(item, source.read(item.filename))
-            target.writestr(f"binaries/{platform}/{INNER_LIBRARY}.{extension}", source.read(binary))
+                data = source.read(item.filename)
+                if item.filename == "modelDescription.xml":
+                    data = finish_model_description(data.decode("utf-8"), inputs).encode("utf-8")
+                target.writestr(item, data)
+            target.writestr(inner, source.read(binary))
             target.write(shim, binary)
         os.chmod(rewritten, 0o644)
         os.replace(rewritten, dest)

@@ -20,7 +20,10 @@ feedback.  The controller has direct feed-through (its D is not zero): the
 torque is computed from the controller state and the current inputs, so a
 Gauss-Seidel master sets the attitude, reads the torque, then steps.  Each
 ``do_step`` advances exactly one sample: the communication step must equal
-``dt`` (otherwise fmi2Error).
+``dt`` (otherwise fmi2Error naming the
+required step); the model description says so where importers read it
+(``canHandleVariableCommunicationStepSize="false"``, DefaultExperiment
+stepSize = the default ``dt``).
 """
 
 import importlib
@@ -50,19 +53,19 @@ INPUTS = ("attitude", "attitude_reference")
 VARIABLES = (
     Variable("inertia", "parameter", "rigid inertia J the gains are designed for (kg m^2; default the "
              "ATS-D total inertia)", unit="kg.m2", start=statespace.Satellite.ats_d().to_si().total_inertia,
-             minimum=0.0),
+             minimum=support.POSITIVE),
     Variable("bandwidth", "parameter", "closed-loop natural frequency w_c of the rigid design (rad/s)",
-             unit="rad/s", start=0.002, minimum=0.0),
+             unit="rad/s", start=0.002, minimum=support.POSITIVE),
     Variable("damping", "parameter", "closed-loop damping ratio zeta_c of the rigid design", unit="1",
-             start=0.7, minimum=0.0),
+             start=0.7, minimum=support.POSITIVE),
     Variable("derivative_filter", "parameter", "derivative filter corner as a multiple of w_c", unit="1",
-             start=10.0, minimum=0.0),
+             start=10.0, minimum=support.POSITIVE),
     Variable("dt", "parameter", "sample time of the Tustin discretization; the communication step (s)",
-             unit="s", start=0.1, minimum=0.0),
+             unit="s", start=0.1, minimum=support.POSITIVE),
     Variable("noise_std", "parameter", "standard deviation of the attitude sensor's white noise (rad)",
              unit="rad", start=0.0, minimum=0.0),
     Variable("seed", "parameter", "seed of the sensor noise generator, numpy.random.default_rng(seed)",
-             kind="Integer", start=1, minimum=0),
+             kind="Integer", start=1, minimum=0, maximum=support.MAX_INTEGER),
     Variable("attitude", "input", "measured attitude of the body", unit="rad", start=0.0),
     Variable("attitude_reference", "input", "commanded attitude", unit="rad", start=0.0),
     Variable("torque", "output", "commanded torque on the body, -K (attitude - attitude_reference)",
@@ -102,7 +105,7 @@ class FlexsatController(Fmi2Slave):
     def to_xml(self, model_options=None):
         """The complete model description (runs at build time)."""
         root = super().to_xml(model_options or {})
-        return support.model_description(root, VARIABLES, type(self).description, default_step=0.1)
+        return support.model_description(root, VARIABLES, type(self).description, default_step=VARIABLES[4].start)
 
     @support.guarded()
     def exit_initialization_mode(self):

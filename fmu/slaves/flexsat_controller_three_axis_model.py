@@ -89,15 +89,15 @@ OUTPUTS = tuple(f"torque_command_{a}" for a in AXES)
 VARIABLES = (
     *(Variable(name, "parameter", f"rigid inertia about body axis {a} the gains are designed for (kg m^2; "
                f"default 1 / (J^-1)_{a}{a} of {SATELLITE.name!r} about its centre of mass)", unit="kg.m2",
-               start=j, minimum=0.0) for name, a, j in zip(INERTIAS, AXES, AXIS_INERTIA)),
+               start=j, minimum=support.POSITIVE) for name, a, j in zip(INERTIAS, AXES, AXIS_INERTIA)),
     Variable("bandwidth", "parameter", "closed-loop natural frequency w of each axis' rigid design (rad/s; "
-             "default a tenth of the first flexible mode a body torque excites)", unit="rad/s", start=DEFAULT_BANDWIDTH, minimum=0.0),
+             "default a tenth of the first flexible mode a body torque excites)", unit="rad/s", start=DEFAULT_BANDWIDTH, minimum=support.POSITIVE),
     Variable("damping", "parameter", "closed-loop damping ratio of each axis' rigid design", unit="1",
-             start=0.7, minimum=0.0),
+             start=0.7, minimum=support.POSITIVE),
     Variable("derivative_filter", "parameter", "derivative filter corner as a multiple of w", unit="1",
-             start=10.0, minimum=0.0),
+             start=10.0, minimum=support.POSITIVE),
     Variable("dt", "parameter", "sample time of the Tustin discretization; the communication step (s)",
-             unit="s", start=DEFAULT_DT, minimum=0.0),
+             unit="s", start=DEFAULT_DT, minimum=support.POSITIVE),
     *(Variable(name, "input", f"attitude of the body, rotation vector component {a}", unit="rad", start=0.0)
       for name, a in zip(MEASURED, AXES)),
     *(Variable(name, "input", f"commanded attitude, rotation vector component {a}", unit="rad", start=0.0)

@@ -9,9 +9,13 @@ through their ``_bundled`` function.
   pythonfmu variables with checked setters.
 - `model_description`: rewrites pythonfmu's modelDescription.xml so that it
   is complete: ``UnitDefinitions``, a unit on every Real, ``initial``,
-  start values written to round trip exactly (``repr``), ``min`` bounds,
-  ``ModelStructure`` with ``Outputs`` (with ``dependencies``: only real
-  direct feed-through is listed) and ``InitialUnknowns``.
+  start values written to round trip exactly (``repr``), ``min``/``max``
+  bounds (`POSITIVE` stands for "> 0"), display units (deg for the
+  attitude inputs and outputs, deg/s for the rates: `DISPLAY_UNITS`), a
+  ``DefaultExperiment`` (startTime, stopTime, stepSize), ``ModelStructure``
+  with ``Outputs`` (with ``dependencies``: only real direct feed-through
+  is listed) and ``InitialUnknowns``.  `fmu.build` then writes the GUID
+  (a fingerprint of the FMU) and ``generationTool``.
 - Errors: `guarded` wraps a slave method so that any exception becomes a
   message logged with status fmi2Error naming the cause, the instance enters
   an error state, and the call returns normally.  The FMU's binary (the
@@ -51,6 +55,19 @@ signals = importlib.import_module(f"statespace__{_TAG}.signals" if _TAG else "st
 
 #: unit name -> exponents of the SI base units (FMI 2.0 BaseUnit attributes): one table for every FMU
 UNITS = signals.FMI_BASE_UNITS
+
+#: the inclusive ``min`` that stands for "> 0": the smallest normal double (a subnormal one would make
+#: C importers' strtod report an underflow)
+POSITIVE = sys.float_info.min
+#: the largest double below 1: the inclusive ``max`` of an interval open at 1 (``zeta`` in [0, 1))
+BELOW_ONE = math.nextafter(1.0, 0.0)
+#: largest FMI 2.0 Integer (fmi2Integer is a 32-bit int)
+MAX_INTEGER = 2**31 - 1
+#: unit -> (display unit, factor, offset): display value = factor * value + offset (FMI 2.0 DisplayUnit);
+#: used by the attitude inputs and outputs (rad -> deg) and the rates (rad/s -> deg/s)
+DISPLAY_UNITS = {"rad": ("deg", 180.0 / math.pi, 0.0), "rad/s": ("deg/s", 180.0 / math.pi, 0.0)}
+#: stopTime of every FMU's DefaultExperiment (s)
+DEFAULT_STOP_TIME = 100.0
 
 STATE_FORMAT = "flexsat-fmu-state"
 STATE_VERSION = 1
@@ -170,7 +187,17 @@ class Variable:
 
     @property
     def variability(self):
-        return "fixed" if self.causality == "parameter" else "continuous"
+        if self.causality == "parameter":
+            return "fixed"
+        return "discrete" if self.kind == "Integer" else "continuous"
+
+    @property
+    def display_unit(self):
+        """The display unit (a key of the unit's `DISPLAY_UNITS` entry) or None: deg for an attitude input
+        or output, deg/s for a rate output."""
+        if self.causality == "parameter" or self.unit not in DISPLAY_UNITS:
+            return None
+        return DISPLAY_UNITS[self.unit][0] if self.name.startswith(("attitude", "rate")) else None
 
 
 def register(slave, table, values, output_getter):
@@ -271,25 +298,33 @@ def _number(value):
     return repr(float(value)) if not isinstance(value, int) else str(value)
 
 
-def model_description(root, table, description, default_step=None):
-    """Complete pythonfmu's model description `root` (an Element) from the variable `table`."""
+def model_description(root, table, description, default_step, stop_time=DEFAULT_STOP_TIME):
+    """Complete pythonfmu's model description `root` (an Element) from the variable `table`.
+
+    `default_step` is the DefaultExperiment's stepSize (s): the step the
+    controller and thruster FMUs require (their ``dt``), the plant's
+    default step.
+    """
     root.set("description", description)
     for tag in ("ModelVariables", "ModelStructure", "UnitDefinitions", "DefaultExperiment"):
         for node in root.findall(tag):
             root.remove(node)
     used = sorted({v.unit for v in table if v.unit is not None})
+    shown = {v.unit for v in table if v.display_unit is not None}
     units = Element("UnitDefinitions")
     for name in used:
         unit = SubElement(units, "Unit", name=name)
         SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        if name in shown:
+            display, factor, offset = DISPLAY_UNITS[name]
+            SubElement(unit, "DisplayUnit", name=display, factor=_number(factor), offset=_number(offset))
     children = list(root)
     after = next(i for i, node in enumerate(children) if node.tag == "CoSimulation") + 1
     root.insert(after, units)
     position = [node.tag for node in root].index("LogCategories") + 1 \
         if root.find("LogCategories") is not None else after + 1
-    experiment = Element("DefaultExperiment", startTime="0.0")
-    if default_step is not None:
-        experiment.set("stepSize", _number(default_step))
+    experiment = Element("DefaultExperiment", startTime="0.0", stopTime=_number(stop_time),
+                         stepSize=_number(default_step))
     root.insert(position, experiment)
 
     variables = SubElement(root, "ModelVariables")
@@ -306,6 +341,8 @@ def model_description(root, table, description, default_step=None):
         typed = {}
         if var.kind == "Real" and var.unit is not None:
             typed["unit"] = var.unit
+            if var.display_unit is not None:
+                typed["displayUnit"] = var.display_unit
         for attribute, bound in (("min", var.minimum), ("max", var.maximum)):
             if bound is not None:
                 typed[attribute] = _number(bound) if var.kind == "Real" else str(int(bound))

@@ -124,18 +124,20 @@ else:
     DESCRIPTION = "Truncated modal model of a satellite with two flexible booms, exact zero-order-hold steps"
     _DEFAULTS_FROM = "ATS-D" if _CONFIGURATION["satellite"] is None else repr(SATELLITE.name)
 
+#: the satellite quantities that must be > 0 (`statespace.Satellite`); the others must be >= 0
+POSITIVE_QUANTITIES = ("boom_length", "boom_mass_per_length", "boom_bending_stiffness")
 MAX_MODES = MAX_N_MODES          # flexible modes the FMU accepts (the project's bound on a plant)
 INPUT_NAMES = tuple(INPUTS)
 OUTPUT_NAMES = tuple(OUTPUTS)
 
 VARIABLES = (
     *(Variable(name, "parameter", f"{text} ({unit.replace('.', ' ')}; default {_DEFAULTS_FROM})", unit=unit,
-               start=getattr(SATELLITE, name), minimum=0.0)
+               start=getattr(SATELLITE, name), minimum=support.POSITIVE if name in POSITIVE_QUANTITIES else 0.0)
       for name, unit, text in SATELLITE_PARAMETERS),
     Variable("n_modes", "parameter", "number of flexible modes kept, in frequency order (1 .. "
              f"{MAX_N_MODES})", kind="Integer", start=DEFAULT_MODES, minimum=1, maximum=MAX_N_MODES),
     Variable("zeta", "parameter", "viscous damping ratio of every flexible mode, in [0, 1)", unit="1",
-             start=DEFAULT_ZETA, minimum=0.0),
+             start=DEFAULT_ZETA, minimum=0.0, maximum=support.BELOW_ONE),
     *(Variable(name, "input", f"{text} (held over each step)", unit=unit, start=0.0)
       for name, (unit, text) in INPUTS.items()),
     *(Variable(name, "output", text, unit=unit) for name, (unit, text) in OUTPUTS.items()),

@@ -19,7 +19,10 @@ FMI 2.0 co-simulation slave (pythonfmu) of models of `controllers.thrusters`:
   ``torque_command`` and the state at the start of the step (direct
   feed-through, declared in the model description); ``doStep`` then
   advances the state by one sample: the communication step must equal the
-  parameter ``dt`` (otherwise fmi2Error).
+  parameter ``dt`` (otherwise fmi2Error naming the
+  required step); the model description says so where importers read it
+  (``canHandleVariableCommunicationStepSize="false"``, DefaultExperiment
+  stepSize = the default ``dt``).
 """
 
 import importlib
@@ -42,6 +45,7 @@ Variable = support.Variable
 
 MODEL = "FlexsatThruster"
 STEP_TOLERANCE = 1e-9     # relative: |h - dt| <= this * dt
+DEFAULT_DT = 0.1          # s: the default sample time, the DefaultExperiment's stepSize
 PARAMETERS = ("peak", "rise_time", "period")
 ACTUATOR_PARAMETERS = ("max_torque", "pwpf_gain", "pwpf_time_constant", "pwpf_on_threshold",
                        "pwpf_hysteresis", "min_on_time", "lever_arm", "dt")
@@ -50,28 +54,28 @@ _PERIOD = float(statespace.natural_modes(_SAT, 2).period_s[1])
 _ARM = 2 * max(_SAT.body_radius, 1e-9)
 VARIABLES = (
     Variable("peak", "parameter", "peak thrust (N; default 1 micropound, the ATS-D microthruster)", unit="N",
-             start=1e-6 * units.US.n_per_force, minimum=0.0),
+             start=1e-6 * units.US.n_per_force, minimum=support.POSITIVE),
     Variable("rise_time", "parameter", "time from 0 to the peak, in (0, period) (s)", unit="s",
-             start=_PERIOD / 3, minimum=0.0),
+             start=_PERIOD / 3, minimum=support.POSITIVE),
     Variable("period", "parameter", "period of the triangular wave (s; default the ATS-D first "
-             "antisymmetric mode's)", unit="s", start=_PERIOD, minimum=0.0),
+             "antisymmetric mode's)", unit="s", start=_PERIOD, minimum=support.POSITIVE),
     Variable("thruster", "output", "thrust at the current communication point (held over the next step)",
              unit="N", initial_depends_on=PARAMETERS),
     Variable("max_torque", "parameter", "torque of the control thruster pair (N m; default 1e-4 ft lb)",
-             unit="N.m", start=1e-4 * units.US.n_per_force * units.US.m_per_length, minimum=0.0),
-    Variable("pwpf_gain", "parameter", "PWPF filter gain Km", unit="1", start=4.5, minimum=0.0),
+             unit="N.m", start=1e-4 * units.US.n_per_force * units.US.m_per_length, minimum=support.POSITIVE),
+    Variable("pwpf_gain", "parameter", "PWPF filter gain Km", unit="1", start=4.5, minimum=support.POSITIVE),
     Variable("pwpf_time_constant", "parameter", "PWPF filter time constant tau (s)", unit="s", start=1.0,
-             minimum=0.0),
+             minimum=support.POSITIVE),
     Variable("pwpf_on_threshold", "parameter", "PWPF trigger on threshold U_on (dead band)", unit="1",
-             start=0.45, minimum=0.0),
+             start=0.45, minimum=support.POSITIVE),
     Variable("pwpf_hysteresis", "parameter", "PWPF trigger hysteresis h in [0, U_on] (off at U_on - h)",
              unit="1", start=0.36, minimum=0.0),
     Variable("min_on_time", "parameter", "minimum on-time of a firing, in [0, dt] (s)", unit="s", start=0.05,
              minimum=0.0),
     Variable("lever_arm", "parameter", "lever arm of the thruster pair (m; default the ATS-D body diameter)",
-             unit="m", start=_ARM, minimum=0.0),
+             unit="m", start=_ARM, minimum=support.POSITIVE),
     Variable("dt", "parameter", "sample time of the actuator chain; the communication step (s)", unit="s",
-             start=0.1, minimum=0.0),
+             start=DEFAULT_DT, minimum=support.POSITIVE),
     Variable("torque_command", "input", "commanded torque on the body (the controller's torque)",
              unit="N.m", start=0.0),
     Variable("torque", "output", "mean torque of the thruster pair over the step from this communication point",
@@ -138,7 +142,7 @@ class FlexsatThruster(Fmi2Slave):
     def to_xml(self, model_options=None):
         """The complete model description (runs at build time)."""
         root = super().to_xml(model_options or {})
-        return support.model_description(root, VARIABLES, type(self).description, default_step=0.1)
+        return support.model_description(root, VARIABLES, type(self).description, default_step=DEFAULT_DT)
 
     @support.guarded()
     def exit_initialization_mode(self):

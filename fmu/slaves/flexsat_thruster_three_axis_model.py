@@ -87,17 +87,17 @@ PARAMETERS = ("pwpf_gain", "pwpf_time_constant", "pwpf_on_threshold", "pwpf_hyst
 _FEED_THROUGH = dict(depends_on=COMMANDS, initial_depends_on=COMMANDS + PARAMETERS)
 VARIABLES = (
     Variable("pwpf_gain", "parameter", "PWPF filter gain Km of each thruster's modulator", unit="1", start=4.5,
-             minimum=0.0),
+             minimum=support.POSITIVE),
     Variable("pwpf_time_constant", "parameter", "PWPF filter time constant tau (s)", unit="s", start=1.0,
-             minimum=0.0),
+             minimum=support.POSITIVE),
     Variable("pwpf_on_threshold", "parameter", "PWPF trigger on threshold U_on (dead band)", unit="1",
-             start=0.45, minimum=0.0),
+             start=0.45, minimum=support.POSITIVE),
     Variable("pwpf_hysteresis", "parameter", "PWPF trigger hysteresis h in [0, U_on] (off at U_on - h)",
              unit="1", start=0.36, minimum=0.0),
     Variable("min_on_time", "parameter", "minimum on-time of a firing, in [0, dt] (s)", unit="s", start=0.02,
              minimum=0.0),
     Variable("dt", "parameter", "sample time of the thruster chain; the communication step (s)", unit="s",
-             start=DEFAULT_DT, minimum=0.0),
+             start=DEFAULT_DT, minimum=support.POSITIVE),
     *(Variable(name, "input", f"commanded torque about body axis {a} (the controller's)", unit="N.m", start=0.0)
       for name, a in zip(COMMANDS, AXES)),
     *(Variable(t.name, "output", f"mean force of thruster {t.name!r} along its direction over the step from "
