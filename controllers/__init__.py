@@ -12,7 +12,9 @@
   forces of one-sided on/off thrusters (exact torque, least force and side
   force), and the chain selection -> PWPF -> thrusters as blocks;
 - `controllers.closed_loop`: the fixed-step closed-loop simulator of a plant
-  from `statespace.plant` with these models.
+  from `statespace.plant` with these models;
+- `controllers.metrics`: closed-loop figures with stated definitions (settling
+  time, overshoot, steady error, limit cycles, firings, propellant mass).
 
 The three-axis names are also importable from `controllers` itself
 (``from controllers import three_axis_pd``); they load on first use

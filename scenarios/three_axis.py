@@ -1,7 +1,7 @@
 """Three-axis attitude control of any satellite: modes, Bode with cross-axis coupling, PD design, a slew on thrusters.
 
     python scenarios/three_axis.py [--satellite FILE.toml] [--out DIR] [--modes N] [--zeta Z]
-        [--bandwidth W] [--slew X,Y,Z] [--seconds T] [--computation-delay] [--show]
+        [--bandwidth W] [--slew X,Y,Z] [--seconds T] [--isp S] [--computation-delay] [--show]
 
 For a satellite of either schema (default: examples/science_satellite.toml):
 
@@ -18,7 +18,15 @@ For a satellite of either schema (default: examples/science_satellite.toml):
    more sample of delay), with each axis' margins of the sampled loop (exact
    sampled plant, every crossover up to Nyquist), thruster selection (minimum-effort non-negative forces for the
    commanded torque), one pulse-width pulse-frequency modulator and on-off
-   thruster per jet, the plant stepped exactly (zero-order hold).
+   thruster per jet, the plant stepped exactly (zero-order hold); its
+   metrics (`controllers.metrics`): overshoot per axis, steady error,
+   settling time to the band with a note saying why when there is none
+   (a slew inside the dead band; a run ending outside the band or in a
+   limit cycle), per axis the residual limit cycle of the attitude error
+   (amplitude, period, state; ``fast_limit_cycle`` with what is slower than
+   the first flexible mode taken off as trend), peak root moments and side
+   force, firings, on-time and duty cycle per thruster, total impulse and
+   propellant mass at --isp (default 70 s, cold gas).
 
 Writes bode_torque_attitude.png, loops.png, slew.png and results.json to
 --out (default out/three_axis), replacing those of the previous run only
@@ -35,6 +43,8 @@ from common import (OUTPUT_HELP, RUN_EPILOG, OneLineParser, OutputFolder, count,
                     real_list, save_figure, scenario_main, write_results)
 from controllers.attitude import discrete_controller, pd_controller
 from controllers.closed_loop import ClosedLoop
+from controllers.metrics import (firing_summary, limit_cycle, overshoot, peak_magnitude, propellant_mass,
+                                 settling_time, steady_error)
 from controllers.three_axis import ThreeAxisController, discrete_three_axis, three_axis_pd
 from controllers.thruster_selection import ThrusterSelection, thruster_chain
 from statespace.frequency_response import evaluate, frequency_grid
@@ -55,6 +65,8 @@ ROLLOFF = None
 DERIVATIVE_FILTER = 10.0
 PWPF = dict(gain=4.5, time_constant_s=1.0, on_threshold=0.45, hysteresis=0.36)
 MIN_ON_TIME_S = 0.02
+ISP = 70.0                                 # s: cold-gas (nitrogen) thrusters, about 70 s; hydrazine about 220 s
+MAX_ISP = 1e4                              # s: beyond any thruster, electric ones included
 DEFAULT_SATELLITE = Path(__file__).resolve().parents[1] / "examples" / "science_satellite.toml"
 OWNED = ("bode_torque_attitude.png", "loops.png", "slew.png", "results.json")
 
@@ -130,8 +142,8 @@ def dead_band(selection, inertia, bandwidth):
     return np.array(errors)
 
 
-def fly(g, satellite, inertia, bandwidth, slew, steps, delay=False):
-    """The slew on thrusters: the recorded run and its summary."""
+def fly(g, satellite, inertia, bandwidth, slew, steps, delay=False, isp=ISP):
+    """The slew on thrusters: the recorded run and its summary (propellant at specific impulse `isp`, s)."""
     continuous = three_axis_pd(inertia, bandwidth, DAMPING, derivative_filter=DERIVATIVE_FILTER,
                                rolloff_rad_s=None if ROLLOFF is None else ROLLOFF * bandwidth, gains="per_axis")
     controller = discrete_three_axis(continuous, DT, delay=delay)
@@ -149,49 +161,101 @@ def fly(g, satellite, inertia, bandwidth, slew, steps, delay=False):
     result = ClosedLoop(g, DT, blocks, record=record).run(steps)
     attitude = np.column_stack([result[f"attitude_{a}"] for a in AXES])
     error = attitude - slew
-    # settled: within 10 % of the commanded rotation, or twice the modulators' dead band; a band as
-    # wide as the slew itself says nothing, and a run that ends outside it has not settled
-    band = max(0.1 * float(np.linalg.norm(slew)), 2 * float(np.linalg.norm(dead_band(selection, inertia, bandwidth))))
-    outside = np.flatnonzero(np.linalg.norm(error, axis=1) > band)
-    if band >= float(np.linalg.norm(slew)):
-        settling = None
-    elif outside.size == 0:
-        settling = 0.0
-    else:
-        settling = math.inf if outside[-1] == steps - 1 else float(result.time[outside[-1] + 1])
-    # a residual oscillation larger in the last tenth of the run than in the tenth after its middle:
-    # a sampled loop going unstable (or a limit cycle building up), whatever the band says
-    tenth = max(2, steps // 10)
-    late, later = error[steps // 2:steps // 2 + tenth], error[-tenth:]
-    amplitude = [float(np.ptp(later[:, i]) / 2) for i in range(3)]
-    # (an oscillation within half the dead band is the free flexible ringing the thrusters leave)
-    growing = bool(np.any((np.ptp(later, axis=0) > 1.5 * np.ptp(late, axis=0))
-                          & (np.array(amplitude) > 0.5 * dead_band(selection, inertia, bandwidth))))
-    if growing and settling is not None:
-        settling = math.inf
+    dead = dead_band(selection, inertia, bandwidth)
+    # settled: within 10 % of the commanded rotation, or twice the modulators' dead band; a band holding
+    # the initial error (the whole slew) says nothing (no settling time), a run that ends outside it has
+    # not settled, and neither has one that ends in a limit cycle
+    band = max(0.1 * float(np.linalg.norm(slew)), 2 * float(np.linalg.norm(dead)))
+    settling = settling_time(result.time, error, band)
+    cycles, fast = residual_cycles(result.time, error, dead, 2 * math.pi / first_torque_frequency(satellite))
+    # a residual oscillation larger in the last window than in the one before it: a sampled loop going
+    # unstable (or a limit cycle building up), whatever the band says
+    growing = any(c["state"] == "growing" for c in (*cycles.values(), *fast.values()))
+    settling, note = _settling(settling, cycles, fast, band)
     on_off = [block for block in chain if hasattr(block, "impulse")]
+    firings = {t.name: firing_summary(result[f"{t.name}_firing"], DT) for t in thrusters}
+    total_impulse = float(sum(block.impulse for block in on_off))
+    window = cycles[AXES[0]]["window_s"] or DT
+    steady = steady_error(result.time, error, window)
     summary = {
         "commanded_rotation_rad": list(slew),
         "duration_s": steps * DT,
         "final_error_rad": float(np.linalg.norm(error[-1])),
         # past the target, in the direction of the slew (for a component of 0: either way)
-        "peak_overshoot_rad": [float(max(0.0, np.max(np.sign(slew[i]) * error[:, i])) if slew[i]
-                                     else np.max(np.abs(error[:, i]))) for i in range(3)],
+        "peak_overshoot_rad": overshoot(result.time, attitude, slew).tolist(),
         "settling_time_s": settling,
+        "settling_note": note,
         "slew_inside_dead_band": settling is None,
-        "residual_oscillation_rad": amplitude,
+        "residual_oscillation_rad": [cycles[a]["amplitude_rad"] for a in AXES],
         "residual_oscillation_growing": growing,
+        "limit_cycle": cycles,
+        "fast_limit_cycle": fast,
+        "steady_error": {"window_s": steady.window_s, "mean_rad": steady.mean, "max_rad": steady.max,
+                         "bias_rad": steady.bias.tolist()},
         "settling_band_rad": band,
-        "dead_band_rad": dead_band(selection, inertia, bandwidth).tolist(),
-        "peak_root_moment": {b: float(max(np.max(np.abs(result[f"{b}_root_moment_{i}"])) for i in (1, 2)))
+        "dead_band_rad": dead.tolist(),
+        "peak_root_moment": {b: float(max(peak_magnitude(np.column_stack([result[f"{b}_root_moment_{i}"]
+                                                                          for i in (1, 2)]))))
                              for b in booms},
-        "peak_side_force": float(np.max(np.linalg.norm(np.column_stack([result[f"side_force_{a}"] for a in AXES]),
-                                                       axis=1))),
+        "peak_side_force": peak_magnitude(np.column_stack([result[f"side_force_{a}"] for a in AXES]), norm=True),
         "impulse": {t.name: block.impulse for t, block in zip(thrusters, on_off)},
-        "total_impulse": float(sum(block.impulse for block in on_off)),
-        "firings": {t.name: block.firings for t, block in zip(thrusters, on_off)},
+        "total_impulse": total_impulse,
+        "firings": {name: f.firings for name, f in firings.items()},
+        "on_time_s": {name: f.on_time_s for name, f in firings.items()},
+        "duty_cycle": {name: f.duty_cycle for name, f in firings.items()},
+        "specific_impulse_s": isp,
+        "propellant_mass": propellant_mass(total_impulse, isp, satellite.unit_system.standard_gravity),
+        "propellant_mass_unit": satellite.unit_system.mass,
     }
     return result, summary
+
+
+def residual_cycles(time, error, dead, first_period):
+    """Per axis, `limit_cycle` of the attitude error as results.json holds it: (whole, fast).
+
+    Whole: the last quarter of the run against the quarter before (or three periods of the first flexible
+    mode a torque excites, `first_period` s, when the run is long enough).  Fast: the last quarter with
+    what is slower than `first_period` taken off as trend (the rigid-body motion, whose bandwidth is a
+    tenth of that mode's frequency by default).  An oscillation within half an axis' dead band is the
+    free flexible ringing the thrusters leave: not counted (its amplitude and period are still given).
+    """
+    duration = float(time[-1] - time[0])
+    window = max(DT, min(duration / 2, max(duration / 4, 3 * first_period)))
+    # (the moving average is defined half its length in from either end of the run, to a step)
+    fast_window = max(DT, min(duration / 4, (duration - first_period) / 2 - DT))
+    whole, fast = {}, {}
+    for i, a in enumerate(AXES):
+        whole[a] = _cycle(time, error[:, i], window, 0.5 * dead[i])
+        fast[a] = _cycle(time, error[:, i], fast_window, 0.5 * dead[i], first_period)
+    return whole, fast
+
+
+def _cycle(time, signal, window, threshold, detrend_s=None):
+    try:
+        cycle = limit_cycle(time, signal, window, min_amplitude=threshold, detrend_s=detrend_s)
+    except ValueError as reason:       # a run too short for two windows (or for the detrending)
+        return {"state": None, "amplitude_rad": None, "period_s": None, "window_s": None,
+                "threshold_rad": threshold, "detrend_s": detrend_s, "note": f"not measured: {reason}"}
+    return {**cycle.as_dict("rad"), "threshold_rad": threshold, "detrend_s": detrend_s}
+
+
+def _settling(settling, cycles, fast, band):
+    """The settling time to report and a note saying why: inf when the run ends in a limit cycle."""
+    found = [(a, c) for table in (cycles, fast) for a, c in table.items() if c["state"] in ("sustained", "growing")]
+    # the same cycle of an axis seen on both scales (a fast cycle with no slow swing) is told once
+    found = [(a, c) for i, (a, c) in enumerate(found)
+             if not any(a == b and abs(c["period_s"] - d["period_s"]) <= 0.05 * d["period_s"] for b, d in found[:i])]
+    ending = "; ".join(f"axis {a}: a {c['state']} limit cycle of amplitude {c['amplitude_rad']:.3g} rad, period "
+                       f"{c['period_s']:.3g} s" for a, c in found)
+    if settling is None:
+        return None, (f"no settling time: the slew starts with its error inside the {band:.3g} rad band "
+                      f"(the modulators' dead band), so there is no transient to settle"
+                      + (f"; it ends in {ending}" if ending else ""))
+    if settling == math.inf:
+        return settling, "not settled: the run ends outside the band" + (f"; it ends in {ending}" if ending else "")
+    if found:
+        return math.inf, f"not settled: it ends in {ending} (inside the band from {settling:.1f} s on)"
+    return settling, f"settled: inside the {band:.3g} rad band from {settling:.1f} s to the end, no limit cycle"
 
 
 def plot_bode(path, g, band, title, units):
@@ -296,6 +360,9 @@ def parse_arguments(argv):
     parser.add_argument("--seconds", type=real(DT, MAX_SIMULATION_STEPS * DT, unit="s"), default=None,
                         help=f"simulated time of the slew, s, in [{DT:g}, {MAX_SIMULATION_STEPS * DT:g}] "
                              "(default: 30 / bandwidth)")
+    parser.add_argument("--isp", type=real(0, MAX_ISP, low_open=True, unit="s"), default=ISP,
+                        help=f"specific impulse of the thrusters, s, in (0, {MAX_ISP:g}], for the propellant mass "
+                             "(default: %(default)s, cold gas)")
     parser.add_argument("--computation-delay", action="store_true",
                         help=f"hold each torque command one more step ({DT:g} s of computation delay)")
     parser.add_argument("--show", action="store_true", help="open the figures when done")
@@ -321,7 +388,7 @@ def main(argv=None):
     steps = max(1, min(MAX_SIMULATION_STEPS, int(round(seconds / DT))))
     band = (0.1 * bandwidth, 1.5 * float(modes.omega_rad_s[-1]))
     inertia, axes_design, stable, slowest = design(g, sat, bandwidth, band, int(args.computation_delay))
-    result, summary = fly(g, sat, inertia, bandwidth, slew, steps, delay=args.computation_delay)
+    result, summary = fly(g, sat, inertia, bandwidth, slew, steps, delay=args.computation_delay, isp=args.isp)
     with OutputFolder(args.out, OWNED) as out:
         figures = [out / "bode_torque_attitude.png", out / "loops.png", out / "slew.png"]
         plot_bode(figures[0], g, band, f"{sat.name}: torque -> attitude, {args.modes} modes, zeta {args.zeta:g}",
@@ -346,7 +413,7 @@ def main(argv=None):
                        "three_loops_closed_stable": stable, "slowest_closed_loop_pole_real_part": slowest,
                        "axes": {a: _loop_summary(axes_design[a][1]) for a in AXES},
                        "sampled_axes": {a: _loop_summary(axes_design[a][2]) for a in AXES}},
-            "pwpf": PWPF, "min_on_time_s": MIN_ON_TIME_S,
+            "pwpf": PWPF, "min_on_time_s": MIN_ON_TIME_S, "specific_impulse_s": args.isp,
             "slew": summary,
             "figures": [p.name for p in figures]})
     for a in AXES:
@@ -363,10 +430,14 @@ def main(argv=None):
         outcome = "the slew does not settle: its residual oscillation grows"
     elif summary["settling_time_s"] is None:
         outcome = "the slew lies inside the modulators' dead band (no settling time)"
+    elif summary["settling_time_s"] == math.inf:
+        outcome = f"the slew does not settle ({summary['settling_note'].removeprefix('not settled: ')})"
     else:
         outcome = f"slew settles in {summary['settling_time_s']:.1f} s"
+    units = sat.unit_system
     print(f"three loops closed together: {'stable' if stable else 'UNSTABLE'}; {outcome} on "
-          f"{summary['total_impulse']:.3g} {sat.unit_system.force} s")
+          f"{summary['total_impulse']:.3g} {units.force} s ({summary['propellant_mass']:.3g} {units.mass} of "
+          f"propellant at {args.isp:g} s)")
     print(f"wrote {len(figures)} figures and results.json to {args.out}/")
     if args.show:
         open_figures(figures)

@@ -10,7 +10,7 @@ MODULES = ["statespace.satellite", "statespace.modes", "statespace.frequency_equ
            "statespace.finite_element",
            "statespace.mode_shapes", "statespace.units", "statespace.general_satellite",
            "statespace.boom_stiffness", "statespace.general_modes", "statespace.general_finite_element",
-           "statespace.general_plant", "statespace.plant"]
+           "statespace.general_plant", "statespace.plant", "controllers.metrics"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -19,7 +19,7 @@ def run(*args):
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("three_axis")
-    result = run("--out", str(out), "--modes", "8", "--seconds", "150")
+    result = run("--out", str(out), "--modes", "8", "--seconds", "150", "--isp", "220")
     assert result.returncode == 0, result.stderr
     return json.loads((out / "results.json").read_text()), out
 
@@ -60,6 +60,31 @@ def test_the_slew_settles_on_the_thrusters(results):
     assert sum(slew["firings"].values()) > 0
     # each thruster's impulse is at most its thrust for the whole run (hand bound)
     assert all(i <= 0.5 * slew["duration_s"] + 1e-9 for i in slew["impulse"].values())
+    assert slew["settling_note"].startswith("settled")
+
+
+def test_the_slew_metrics(results):
+    doc, _ = results
+    slew = doc["slew"]
+    # propellant by hand: m = I / (Isp g0), SI (N s, kg), Isp 220 s as asked
+    assert slew["specific_impulse_s"] == 220.0 and slew["propellant_mass_unit"] == "kg"
+    assert slew["propellant_mass"] == pytest.approx(slew["total_impulse"] / (220.0 * 9.80665), rel=1e-12)
+    # every thruster's on-time and duty cycle: impulse = thrust x on-time (no rise lag)
+    import tomllib
+    thrust = {t["name"]: t["thrust"]
+              for t in tomllib.loads((REPO / "examples" / "science_satellite.toml").read_text())["thruster"]}
+    assert set(thrust) == set(slew["impulse"])
+    for name, impulse in slew["impulse"].items():
+        assert slew["on_time_s"][name] == pytest.approx(slew["duty_cycle"][name] * slew["duration_s"], rel=1e-9)
+        assert impulse == pytest.approx(thrust[name] * slew["on_time_s"][name], abs=1e-9)
+    for table in ("limit_cycle", "fast_limit_cycle"):
+        assert set(slew[table]) == {"x", "y", "z"}
+        for axis, cycle in slew[table].items():
+            assert cycle["state"] == "none"        # nothing left above half the axis' dead band
+            assert cycle["threshold_rad"] == pytest.approx(0.5 * slew["dead_band_rad"]["xyz".index(axis)])
+    assert slew["residual_oscillation_rad"] == [slew["limit_cycle"][a]["amplitude_rad"] for a in "xyz"]
+    assert all(0 <= o < slew["settling_band_rad"] for o in slew["peak_overshoot_rad"])
+    assert slew["steady_error"]["max_rad"] <= slew["settling_band_rad"]
 
 
 @pytest.mark.parametrize("args, message", [
@@ -99,6 +124,10 @@ def test_the_sampled_margins_predict_what_the_slew_does(tmp_path):
     unstable = [a for a, axis in sampled.items() if not axis["closed_loop_stable"]]
     assert unstable and not doc["design"]["sampled_loops_stable"]
     assert doc["slew"]["residual_oscillation_growing"]
+    # the limit cycle grows on an unstable axis, and the run claims no settling (JSON null for inf)
+    assert any(doc["slew"][table][a]["state"] == "growing" for a in unstable
+               for table in ("limit_cycle", "fast_limit_cycle"))
+    assert doc["slew"]["settling_time_s"] is None and "limit cycle" in doc["slew"]["settling_note"]
     assert "unstable" in result.stdout
     # and without the delay every sampled loop is stable and the slew settles (the module's run)
 
