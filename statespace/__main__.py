@@ -142,13 +142,15 @@ def _satellite(args):
     return PRESETS[args.preset]()
 
 
-def _add_satellite_options(parser, most, count="--count"):
+def _add_satellite_options(parser, most, count=("--count", "--modes")):
     source = parser.add_mutually_exclusive_group()
     source.add_argument("--preset", choices=sorted(PRESETS), default="ats-d",
                         help="a built-in satellite (default: ats-d, Frisch 1968 Table 1)")
     source.add_argument("--satellite", metavar="FILE.toml", type=_satellite_file,
                         help="read the satellite from a TOML file (either schema)")
-    parser.add_argument(count, dest="count", metavar="N", type=_count(most), default=10,
+    # `modes` and `plot` take --count (their first spelling) or --modes, as `plant` and `bode` do
+    names = (count,) if isinstance(count, str) else count
+    parser.add_argument(*names, dest="count", metavar="N", type=_count(most), default=10,
                         help=f"number of flexible modes, 1 to {most} (default: 10)")
 
 

@@ -330,3 +330,11 @@ def test_the_command_line_reports_an_unknown_suffix_in_one_line(tmp_path):
     assert "Traceback" not in result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "--out" in lines[0] and ".npz, .mat, .csv" in lines[0]
+
+
+def test_modes_takes_modes_as_well_as_count(capsys):
+    from statespace.__main__ import main
+    assert main(["modes", "--modes", "3", "--json"]) == 0
+    by_modes = capsys.readouterr().out
+    assert main(["modes", "--count", "3", "--json"]) == 0
+    assert capsys.readouterr().out == by_modes
