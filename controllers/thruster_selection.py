@@ -304,6 +304,19 @@ class ThrusterSelection:
         torque = self.torque_matrix @ forces
         return SelectionResult(forces, torque, self.force_matrix @ forces, torque - t, saturated)
 
+    @classmethod
+    def from_satellite(cls, satellite, **options):
+        """The selection of a `statespace.GeneralSatellite`'s thrusters, torques about its centre of mass.
+
+        Each thruster acts at `Thruster.point` along its direction with its
+        rated thrust, named as the plant's input; `options` as for the
+        constructor (``force_weight``, ``saturation``, ...).
+        """
+        thrusters = satellite.thrusters
+        return cls([t.point(satellite) for t in thrusters], [t.direction for t in thrusters],
+                   [t.thrust for t in thrusters], names=[t.name for t in thrusters],
+                   centre=satellite.centre_of_mass, **options)
+
     def select(self, torque_command):
         """The thrusters' forces for `torque_command` (body axes, torque unit), shape (3,).
 

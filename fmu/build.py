@@ -394,9 +394,7 @@ def thruster_fmu_problem(satellite):
     if not thrusters:
         return "it has no [[thruster]] tables"
     try:
-        ThrusterSelection([t.point(satellite) for t in thrusters], [t.direction for t in thrusters],
-                          [t.thrust for t in thrusters], names=[t.name for t in thrusters],
-                          centre=satellite.centre_of_mass)
+        ThrusterSelection.from_satellite(satellite)
     except ValueError as error:
         return _one_line(error)
     return None

@@ -790,10 +790,7 @@ def three_axis_blocks(spec):
                                derivative_filter=spec.derivative_filter, gains="per_axis")
     controller = discrete_three_axis(continuous, spec.dt, delay=False)
     slew = np.array(spec.slew, float)
-    thrusters = sat.thrusters
-    selection = ThrusterSelection([t.point(sat) for t in thrusters], [t.direction for t in thrusters],
-                                  [t.thrust for t in thrusters], names=[t.name for t in thrusters],
-                                  centre=sat.centre_of_mass)
+    selection = ThrusterSelection.from_satellite(sat)
     chain = thruster_chain(selection, spec.pwpf_gain, spec.pwpf_time_constant, spec.pwpf_on_threshold,
                            spec.pwpf_hysteresis, min_on_time_s=spec.min_on_time, sample_time_s=spec.dt)
     return [ThreeAxisController(controller, reference=lambda t: slew, error="rotation")] + chain

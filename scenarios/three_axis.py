@@ -148,9 +148,7 @@ def fly(g, satellite, inertia, bandwidth, slew, steps, delay=False, isp=ISP):
                                rolloff_rad_s=None if ROLLOFF is None else ROLLOFF * bandwidth, gains="per_axis")
     controller = discrete_three_axis(continuous, DT, delay=delay)
     thrusters = satellite.thrusters
-    selection = ThrusterSelection([t.point(satellite) for t in thrusters], [t.direction for t in thrusters],
-                                  [t.thrust for t in thrusters], names=[t.name for t in thrusters],
-                                  centre=satellite.centre_of_mass)
+    selection = ThrusterSelection.from_satellite(satellite)
     chain = thruster_chain(selection, **PWPF, min_on_time_s=MIN_ON_TIME_S, sample_time_s=DT)
     blocks = [ThreeAxisController(controller, reference=lambda t: slew)] + chain
     booms = [b.name for b in satellite.booms]

@@ -33,7 +33,6 @@ naming it, at ``fmi2ExitInitializationMode``.
 """
 
 import importlib
-import json
 import math
 from pathlib import Path
 
@@ -58,19 +57,12 @@ MODEL = "FlexsatController"
 STEP_TOLERANCE = 1e-9     # relative: |h - dt| <= this * dt
 DEFAULT_DT = 0.1          # s
 
-#: the satellite file `fmu.build` writes into the resources (PLANT_RESOURCE there)
-CONFIGURATION_FILE = "flexsat_plant_satellite.json"
-CONFIGURATION_FORMAT, CONFIGURATION_VERSION = "flexsat-plant-satellite", 1
+CONFIGURATION_FILE = support.CONFIGURATION_FILE
 
 
 def read_satellite(path):
     """The general satellite (SI) of the configuration file at `path`; ValueError if it is not one."""
-    document = json.loads(Path(path).read_text(encoding="utf-8"))
-    if document.get("format") != CONFIGURATION_FORMAT or document.get("version") != CONFIGURATION_VERSION \
-            or document.get("schema") != "general":
-        raise ValueError(f"resources/{CONFIGURATION_FILE} is not a {CONFIGURATION_FORMAT} file of version "
-                         f"{CONFIGURATION_VERSION} of a general satellite")
-    return statespace.GeneralSatellite.from_mapping(document["satellite"], source=f"resources/{CONFIGURATION_FILE}")
+    return support.read_general_satellite(path, statespace)
 
 
 SATELLITE = read_satellite(Path(__file__).with_name(CONFIGURATION_FILE))

@@ -43,6 +43,7 @@ import math
 import sys
 import threading
 from dataclasses import dataclass
+from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
@@ -612,3 +613,25 @@ def check_step(slave, current_time, step_size):
         raise ValueError(f"fmi2DoStep: currentCommunicationPoint + communicationStepSize = {t!r} + {h!r} s "
                          f"overflows: accepted are steps whose end time is finite")
     return t, h
+
+
+#: the satellite file `fmu.build` writes into a configured FMU's resources (PLANT_RESOURCE there)
+CONFIGURATION_FILE = "flexsat_plant_satellite.json"
+CONFIGURATION_FORMAT, CONFIGURATION_VERSION = "flexsat-plant-satellite", 1
+
+
+def read_configuration(path, general=False):
+    """The configuration document at `path` (a dict); ValueError if it is not one of this version
+    (with `general`, not one of a general satellite)."""
+    document = json.loads(Path(path).read_text(encoding="utf-8"))
+    if document.get("format") != CONFIGURATION_FORMAT or document.get("version") != CONFIGURATION_VERSION \
+            or (general and document.get("schema") != "general"):
+        raise ValueError(f"resources/{CONFIGURATION_FILE} is not a {CONFIGURATION_FORMAT} file of version "
+                         f"{CONFIGURATION_VERSION}" + (" of a general satellite" if general else ""))
+    return document
+
+
+def read_general_satellite(path, statespace):
+    """The general satellite (SI) of the configuration file at `path`, built by the (bundled) `statespace`."""
+    document = read_configuration(path, general=True)
+    return statespace.GeneralSatellite.from_mapping(document["satellite"], source=f"resources/{CONFIGURATION_FILE}")

@@ -43,7 +43,6 @@ general satellite: also within the exact solver's bound, `MAX_N_MODES`).
 """
 
 import importlib
-import json
 import sys
 import threading
 from collections import OrderedDict
@@ -73,21 +72,13 @@ MODEL = "FlexsatPlant"
 CACHE_SIZE = 16          # step sizes whose exact update is kept
 PLANT_CACHE_SIZE = 2     # general plants (their modes) kept for new instances
 
-#: the configuration file `fmu.build` writes into the resources (PLANT_RESOURCE there)
-CONFIGURATION_FILE = "flexsat_plant_satellite.json"
-CONFIGURATION_FORMAT, CONFIGURATION_VERSION = "flexsat-plant-satellite", 1
+CONFIGURATION_FILE = support.CONFIGURATION_FILE
 
 
 def _configuration():
     """The configuration file beside this module as a dict, or None (the default ATS-D plant FMU)."""
     path = Path(__file__).with_name(CONFIGURATION_FILE)
-    if not path.is_file():
-        return None
-    document = json.loads(path.read_text(encoding="utf-8"))
-    if document.get("format") != CONFIGURATION_FORMAT or document.get("version") != CONFIGURATION_VERSION:
-        raise ValueError(f"resources/{CONFIGURATION_FILE} is not a {CONFIGURATION_FORMAT} file of version "
-                         f"{CONFIGURATION_VERSION}")
-    return document
+    return support.read_configuration(path) if path.is_file() else None
 
 
 _CONFIGURATION = _configuration() or {"schema": "paper", "satellite": None, "n_modes": 10, "zeta": 1e-3}

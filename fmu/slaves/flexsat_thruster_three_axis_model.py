@@ -32,7 +32,6 @@ at ``fmi2ExitInitializationMode``.
 """
 
 import importlib
-import json
 from pathlib import Path
 
 from pythonfmu import Fmi2Slave
@@ -54,27 +53,17 @@ MODEL = "FlexsatThruster"
 STEP_TOLERANCE = 1e-9     # relative: |h - dt| <= this * dt
 DEFAULT_DT = 0.1          # s
 
-#: the satellite file `fmu.build` writes into the resources (PLANT_RESOURCE there)
-CONFIGURATION_FILE = "flexsat_plant_satellite.json"
-CONFIGURATION_FORMAT, CONFIGURATION_VERSION = "flexsat-plant-satellite", 1
+CONFIGURATION_FILE = support.CONFIGURATION_FILE
 
 
 def read_satellite(path):
     """The general satellite (SI) of the configuration file at `path`; ValueError if it is not one."""
-    document = json.loads(Path(path).read_text(encoding="utf-8"))
-    if document.get("format") != CONFIGURATION_FORMAT or document.get("version") != CONFIGURATION_VERSION \
-            or document.get("schema") != "general":
-        raise ValueError(f"resources/{CONFIGURATION_FILE} is not a {CONFIGURATION_FORMAT} file of version "
-                         f"{CONFIGURATION_VERSION} of a general satellite")
-    return statespace.GeneralSatellite.from_mapping(document["satellite"], source=f"resources/{CONFIGURATION_FILE}")
+    return support.read_general_satellite(path, statespace)
 
 
 def thruster_selection(satellite):
     """The `ThrusterSelection` of the thrusters of `satellite` about its centre of mass (as scenarios/three_axis.py)."""
-    thrusters = satellite.thrusters
-    return selection_module.ThrusterSelection([t.point(satellite) for t in thrusters],
-                                              [t.direction for t in thrusters], [t.thrust for t in thrusters],
-                                              names=[t.name for t in thrusters], centre=satellite.centre_of_mass)
+    return selection_module.ThrusterSelection.from_satellite(satellite)
 
 
 SATELLITE = read_satellite(Path(__file__).with_name(CONFIGURATION_FILE))
