@@ -41,6 +41,9 @@ bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/native_fmu.py
 	$(VENV)/bin/python benchmarks/native_fmu.py --satellite examples/four_booms_3d.toml
 	$(VENV)/bin/python benchmarks/general_modes.py
+	$(VENV)/bin/python benchmarks/batch_modes.py
+	$(VENV)/bin/python benchmarks/batch_loop.py
+	$(VENV)/bin/python benchmarks/campaign.py
 
 # `make mutate`: mutation testing (mutmut) of the physics modules, one module
 # at a time, against the fast tests of [tool.mutmut] in pyproject.toml; not

@@ -74,8 +74,77 @@ def _build_pythonfmu(args, native):
     return paths
 
 
+def _positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _add_ssp(commands):
+    ssp = commands.add_parser(
+        "ssp", help="write the closed loop (plant, controller, thruster FMUs) as an SSP 1.0 file",
+        description="Write the paper satellite's closed loop as an SSP 1.0 file: the plant, PD controller and "
+                    "thruster FMUs, their connections, one parameter set binding every component's "
+                    "parameters, and the master's fixed step in the annotation OSP tools read "
+                    "(osp:FixedStepAlgorithm) beside flexsat's own.  The FMUs are built (pythonfmu) for "
+                    "--satellite, --modes and --zeta unless --fmus names a folder of built ones.")
+    ssp.add_argument("--out", required=True, metavar="LOOP.ssp", help="the SSP file to write (ends in .ssp)")
+    ssp.add_argument("--fmus", metavar="DIR", help="folder of FMUs built by `python -m fmu build` to pack "
+                                                   "(default: build them now)")
+    ssp.add_argument("--satellite", metavar="FILE.toml", help="satellite of the paper's schema (default: ATS-D)")
+    ssp.add_argument("--modes", type=int, default=10, metavar="N", help="the plant's n_modes (default 10)")
+    ssp.add_argument("--zeta", type=float, default=1e-3, metavar="Z", help="modal damping, [0, 1) (default 1e-3)")
+    ssp.add_argument("--loop", choices=("hold", "slew"), default="hold",
+                     help="hold: the linear attitude hold against the microthruster; slew: the 5e-3 rad slew "
+                          "through the PWPF thrusters (fmu.master.LoopSpec.paper_hold / paper_slew)")
+    ssp.add_argument("--stop-time", type=_positive_float, metavar="S", help="DefaultExperiment stopTime, s")
+    ssp.add_argument("--cc", metavar="COMPILER", help="C compiler for the FMUs' status shim (default: $CC or cc)")
+
+
+def _write_ssp(args):
+    """`python -m fmu ssp`: the loop's SSP file; returns its path."""
+    from statespace import Satellite
+    from .master import FMUS, LoopSpec
+    from .ssp import write_ssp
+    from . import native
+    out = Path(args.out)
+    if out.suffix != ".ssp":
+        raise ValueError(f"--out must be a file name ending in .ssp, got {args.out!r}")
+    if not out.parent.is_dir():
+        raise ValueError(f"--out: the folder {str(out.parent)!r} does not exist")
+    satellite = Satellite.ats_d() if args.satellite is None else native.load_satellite(args.satellite)
+    if not isinstance(satellite, Satellite):
+        raise ValueError(f"--satellite {args.satellite!r} is a general satellite: the SSP file is written for the "
+                         f"paper satellite's single-axis loop; a general satellite's three FMUs connect by "
+                         f"name (python -m fmu build --satellite)")
+    from .build import build_fmus, configure_plant
+    plant = configure_plant(satellite, args.modes, args.zeta, labels=PLANT_LABELS)     # checks --modes, --zeta
+    build = LoopSpec.paper_slew if args.loop == "slew" else LoopSpec.paper_hold
+    spec = build(satellite, n_modes=args.modes, zeta=args.zeta)
+    with tempfile.TemporaryDirectory(prefix="flexsat_ssp.") as scratch:
+        folder = Path(args.fmus) if args.fmus else Path(scratch)
+        if args.fmus:
+            missing = [name for name in FMUS.values() if not (folder / name).is_file()]
+            if missing:
+                raise ValueError(f"--fmus {args.fmus!r} lacks {', '.join(missing)} (build them with "
+                                 f"`python -m fmu build --out {args.fmus}`)")
+        else:
+            build_fmus(folder, compiler=native.find_compiler(args.cc, "--cc"), satellite=plant)
+        staging = out.with_name(f".{out.name}.partial")
+        try:
+            write_ssp(staging, folder, spec, stop_time=args.stop_time)
+            os.replace(staging, out)
+        finally:
+            staging.unlink(missing_ok=True)
+    return out
+
+
 def main(argv=None):
-    parser = _OneLineParser(prog="python -m fmu", description="Build the flexsat FMUs.")
+    parser = _OneLineParser(prog="python -m fmu", description="Build the flexsat FMUs and the loop's SSP file.")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_OneLineParser)
     build = commands.add_parser("build", help="build the plant, controller and thruster FMUs",
                                 description="Build flexsat_plant.fmu, flexsat_controller.fmu and "
@@ -95,7 +164,23 @@ def main(argv=None):
     native_options = build.add_argument_group("the plant FMU (--station, --nominal-input and --name: only "
                                               "with --native)")
     native.add_arguments(native_options, out=False)
+    _add_ssp(commands)
     args = parser.parse_args(argv)
+    if args.command == "ssp":
+        from .build import BuildError
+        try:
+            with native.one_line_warnings():
+                print(_write_ssp(args))
+        except ValueError as error:
+            print(f"error: {native.one_line(error)}", file=sys.stderr)
+            return 2
+        except (BuildError, native.NativeBuildError, OSError, ArithmeticError) as error:
+            print(f"error: {native.one_line(error)}", file=sys.stderr)
+            return 1
+        except KeyboardInterrupt:
+            print("error: interrupted", file=sys.stderr)
+            return 130
+        return 0
     if args.native:
         return native.run(args)
     given = [option for dest, option in native.NATIVE_OPTIONS

@@ -536,8 +536,14 @@ def cosimulate(fmus, spec, steps, start_time=0.0, progress=None):
 ORDER = ("plant", "controller", "thruster")
 
 
-def _variables(fmu, causality):
-    return [v.name for v in fmu.model_description.modelVariables if v.causality == causality]
+def _variables(fmu, causality, kind=None):
+    """Names of the variables of `causality` (and of type `kind`, "Real" or "Integer", if given)."""
+    return [v.name for v in fmu.model_description.modelVariables
+            if v.causality == causality and (kind is None or v.type == kind)]
+
+
+def _integers(n):
+    return (ctypes.c_int * n)()
 
 
 def connections(fmus, order=ORDER):
@@ -606,17 +612,29 @@ def _run_connected(fmus, instances, links, record, dt, steps, start_time, progre
     unknown = [name for name in record if name not in source]
     if unknown:
         raise ValueError(f"no FMU outputs {unknown[0]!r} (the FMUs are not built for this loop's satellite?)")
-    reads = {role: [n for n in _variables(fmus[role], "output")] for role in order}
+    reads = {role: _variables(fmus[role], "output", "Real") for role in order}
     position = {role: {n: k for k, n in enumerate(reads[role])} for role in order}
     buffers = {role: _reals(len(reads[role])) for role in order}
     read_vrs = {role: _vrs(fmus[role], reads[role]) for role in order}
+    # Integer outputs (the thrusters' firings) are recorded, never connected: no input takes them
+    integer_reads = {role: _variables(fmus[role], "output", "Integer") for role in order}
+    integer_position = {role: {n: k for k, n in enumerate(integer_reads[role])} for role in order}
+    integer_buffers = {role: _integers(len(integer_reads[role])) for role in order}
+    integer_vrs = {role: _vrs(fmus[role], integer_reads[role]) for role in order}
     rank = {role: k for k, role in enumerate(order)}
     plan = []               # per connection: (target, vrs, buffer, source buffer, source positions, forward?)
     for target, names, origin in links:
+        integer = [n for n in names if n in integer_position[origin]]
+        if integer:
+            raise ValueError(f"{integer[0]!r} is an Integer output of {fmus[origin].path.name}: this master "
+                             f"connects Real variables only")
         plan.append((target, _vrs(fmus[target], names), _reals(len(names)), buffers[origin],
                      [position[origin][n] for n in names], rank[origin] < rank[target]))
-    columns = [(buffers[source[n]], position[source[n]][n]) for n in record]
+    columns = [(integer_buffers[source[n]], integer_position[source[n]][n]) if n in integer_position[source[n]]
+               else (buffers[source[n]], position[source[n]][n]) for n in record]
+    integer_roles = [role for role in order if integer_reads[role]]
     components = {role: instances[role].component for role in order}
+    integer_getters = {role: instances[role].fmi2GetInteger for role in integer_roles}
     getters = {role: instances[role].fmi2GetReal for role in order}
     setters = {role: instances[role].fmi2SetReal for role in order}
     steppers = [(instances[role].fmi2DoStep, components[role]) for role in order]
@@ -642,6 +660,9 @@ def _run_connected(fmus, instances, links, record, dt, steps, start_time, progre
             getters[role](components[role], read_vrs[role], len(reads[role]), buffers[role])
         for connection in after:
             set_inputs(connection)
+        for role in integer_roles:
+            integer_getters[role](components[role], integer_vrs[role], len(integer_reads[role]),
+                                  integer_buffers[role])
         row = data[k]
         for j, (buffer, index) in enumerate(columns):
             row[j] = buffer[index]
@@ -695,9 +716,11 @@ def _run_actuated(fmus, instances, dt, steps, start_time, progress):
     attitude_in = _vrs(fmus["controller"], ("attitude",))
     command_out = _vrs(fmus["controller"], ("torque",))
     command_in = _vrs(fmus["thruster"], ("torque_command",))
-    actuator_out = _vrs(fmus["thruster"], ("torque", "firing"))
+    actuator_out = _vrs(fmus["thruster"], ("torque",))
+    firing_out = _vrs(fmus["thruster"], ("firing",))                # an Integer
     thrust_out = _vrs(fmus["thruster"], ("thruster",))
-    y, u, e, tq, act, f = _reals(len(PLANT_OUTPUTS)), _reals(2), _reals(1), _reals(1), _reals(2), _reals(1)
+    y, u, e, tq, act, f = _reals(len(PLANT_OUTPUTS)), _reals(2), _reals(1), _reals(1), _reals(1), _reals(1)
+    firing = _integers(1)
     n_out = len(PLANT_OUTPUTS)
     data = np.empty((steps, len(ACTUATED_SIGNALS)))
     iterator = range(steps)
@@ -705,6 +728,7 @@ def _run_actuated(fmus, instances, dt, steps, start_time, progress):
         from tqdm import tqdm
         iterator = tqdm(iterator, desc="co-simulation", unit="step", mininterval=0.5)
     get_t, get_p, get_c = thruster.fmi2GetReal, plant.fmi2GetReal, controller.fmi2GetReal
+    get_firing = thruster.fmi2GetInteger
     set_c, set_p, set_t = controller.fmi2SetReal, plant.fmi2SetReal, thruster.fmi2SetReal
     step_t, step_p, step_c = thruster.fmi2DoStep, plant.fmi2DoStep, controller.fmi2DoStep
     for k in iterator:
@@ -715,14 +739,15 @@ def _run_actuated(fmus, instances, dt, steps, start_time, progress):
         set_c(cc, attitude_in, 1, e)
         get_c(cc, command_out, 1, tq)               # torque command (feed-through)
         set_t(tc, command_in, 1, tq)
-        get_t(tc, actuator_out, 2, act)             # thruster torque and firing (feed-through)
+        get_t(tc, actuator_out, 1, act)             # thruster torque and firing (feed-through)
+        get_firing(tc, firing_out, 1, firing)
         u[0], u[1] = act[0], f[0]
         set_p(pc, plant_in, 2, u)
         row = data[k]
         row[:n_out] = y
         row[n_out] = tq[0]
         row[n_out + 1] = act[0]
-        row[n_out + 2] = act[1]
+        row[n_out + 2] = firing[0]
         row[n_out + 3] = f[0]
         step_t(tc, t, dt, 1)
         step_p(pc, t, dt, 1)

@@ -4,8 +4,13 @@
 and ``resources/*.fmu``) with the system structure (three components, their
 connectors with units), the connections (thruster -> plant.thruster,
 plant.attitude -> controller.attitude, controller.torque -> plant.torque)
-and inline parameter bindings (an ``ssv:ParameterSet`` per component) of a
-`fmu.master.LoopSpec`.  Any SSP 1.0 tool can load the whole loop.
+and inline parameter bindings of a `fmu.master.LoopSpec` (an
+``ssv:ParameterSet`` per component, all of one name, `PARAMETER_SET`, so an
+importer that applies one named set applies them all).  The master's step is
+in two annotations of the default experiment: the Open Simulation Platform's
+``osp:FixedStepAlgorithm`` (which libcosim needs) and flexsat's own, with
+the stepping order.  Any SSP 1.0 tool can load the whole loop;
+``python -m fmu ssp`` writes it from the command line.
 
 `simulate` runs it with `fmpy.ssp.simulation.simulate_ssp`.  Two things to
 know about that master:
@@ -42,7 +47,15 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 ANNOTATION_NS = "urn:flexsat:cosimulation"
-for _prefix, _uri in {**NS, "flexsat": ANNOTATION_NS}.items():
+#: the Open Simulation Platform's annotations: libcosim reads the master's fixed step only from
+#: <osp:FixedStepAlgorithm baseStepSize=.../> in an annotation of type com.opensimulationplatform (matching
+#: the "osp" prefix literally), and has no master without it
+OSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+OSP_ANNOTATION_TYPE = "com.opensimulationplatform"
+#: the name of the one parameter set every component's bindings belong to: importers that apply one
+#: named ssv:ParameterSet at initialization (ecos) then apply all of them
+PARAMETER_SET = "flexsat_loop"
+for _prefix, _uri in {**NS, "flexsat": ANNOTATION_NS, "osp": OSP_NS}.items():
     register_namespace(_prefix, _uri)
 
 #: component -> [(connector, kind, unit)]; every input connector is connected (the plant's
@@ -119,7 +132,7 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
         binding = SubElement(bindings, _q("ssd", "ParameterBinding"),
                              {"type": "application/x-ssp-parameter-set"})
         values = SubElement(binding, _q("ssd", "ParameterValues"))
-        parameter_set = SubElement(values, _q("ssv", "ParameterSet"), {"version": "1.0", "name": role})
+        parameter_set = SubElement(values, _q("ssv", "ParameterSet"), {"version": "1.0", "name": PARAMETER_SET})
         container = SubElement(parameter_set, _q("ssv", "Parameters"))
         declared = _parameter_units(sources[role])
         for name, value in parameters[role].items():
@@ -153,6 +166,9 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
     if stop_time is not None:
         experiment.set("stopTime", repr(float(stop_time)))
     annotations = SubElement(experiment, _q("ssd", "Annotations"))
+    osp = SubElement(annotations, _q("ssc", "Annotation"), {"type": OSP_ANNOTATION_TYPE})
+    SubElement(SubElement(osp, f"{{{OSP_NS}}}Algorithm"), f"{{{OSP_NS}}}FixedStepAlgorithm",
+               {"baseStepSize": repr(float(spec.dt))})
     annotation = SubElement(annotations, _q("ssc", "Annotation"), {"type": "org.flexsat.cosimulation"})
     SubElement(annotation, f"{{{ANNOTATION_NS}}}FixedStepMaster",
                {"stepSize": repr(float(spec.dt)), "order": "thruster plant controller",

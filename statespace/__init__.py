@@ -9,6 +9,7 @@ Public API::
     from statespace import frequency_response, frequency_grid, plot_bode  # its exact frequency response
     from statespace import analyze_loop, modes_needed                     # crossovers, margins, truncation
     from statespace import analyze_sampled_loop      # margins of the discrete loop on the exact sampled plant
+    from statespace import plot_loop, plot_sensitivity, plot_nichols, plot_nyquist, plot_pole_zero   # loop views
     from statespace import periodic_response, resonance_survey, critical_damping_ratio   # forced response
 """
 from .satellite import Satellite
@@ -28,6 +29,8 @@ __all__ += ["plant", "Station", "BoomStation", "discretize", "frequency_response
 # about 0.7 s to every `import statespace` (every command line and FMU start).
 _LAZY = {"plot_bode": ".bode", "analyze_loop": ".loop_analysis", "modes_needed": ".convergence",
          "analyze_sampled_loop": ".sampled_loop",
+         "plot_loop": ".loop_plots", "plot_sensitivity": ".loop_plots", "plot_nichols": ".loop_plots",
+         "plot_nyquist": ".loop_plots", "plot_pole_zero": ".loop_plots",
          "periodic_response": ".forced_response", "resonance_survey": ".resonance",
          "critical_damping_ratio": ".resonance"}
 __all__ += list(_LAZY)

@@ -30,7 +30,7 @@ import numpy as np
 from .forced_response import check_damping
 from .frequency_equation import roots_below
 from .limits import MAX_MODE_SET, MAX_MODES, MAX_STATIONS
-from .modes import boom_boundary, check_satellite, natural_modes, rigid_body_modes
+from .modes import NaturalModes, boom_boundary, check_satellite, natural_modes, rigid_body_modes
 from .signals import INPUTS, OUTPUTS
 from .validation import count_at_least, positive_number
 
@@ -73,6 +73,15 @@ class Station:
 def _select_modes(satellite, modes, omega_max):
     if (modes is None) == (omega_max is None):
         raise ValueError("give exactly one of modes (a count) or omega_max (a cut-off in rad/s)")
+    if isinstance(modes, NaturalModes):
+        # modes solved already (e.g. by statespace.batch_modes for a whole campaign at once)
+        if modes.satellite is not satellite:
+            raise ValueError("modes: these NaturalModes belong to another satellite object; give the "
+                             "satellite they were solved for, or a mode count")
+        if len(modes) > MAX_MODES or np.any(modes.lambda_L0 <= 0) or np.any(np.diff(modes.omega_rad_s) < 0):
+            raise ValueError(f"modes: give at most {MAX_MODES} flexible modes in increasing frequency (as "
+                             f"natural_modes returns them), got {len(modes)}")
+        return modes if len(modes) else None
     if modes is not None:
         modes = count_at_least("modes", modes, 0, "flexible modes kept", maximum=MAX_MODES)
         return natural_modes(satellite, modes) if modes > 0 else None
@@ -171,9 +180,11 @@ def plant(satellite, modes=None, zeta=1e-3, omega_max=None, static_correction=Fa
     Parameters
     ----------
     satellite : Satellite or GeneralSatellite
-    modes : int, optional
+    modes : int or NaturalModes, optional
         Number of flexible modes kept, 0 .. `statespace.limits.MAX_MODES`
-        (2000), in frequency order.
+        (2000), in frequency order; or those modes, solved already for
+        this `satellite` (``natural_modes(satellite, n)``, or
+        `statespace.batch_modes` for many satellites at once).
     zeta : float or array_like, shape (N,)
         Viscous damping ratio of every flexible mode, or one per mode, [0, 1).
     omega_max : float, optional

@@ -107,6 +107,8 @@ def test_thruster_declares_the_actuator_feed_through(loaded):
     for name in ("torque", "firing"):
         assert [v.name for v in outputs[name].dependencies] == ["torque_command"]
     by_name = {v.name: v for v in md.modelVariables}
+    # -1, 0 or +1: a discrete Integer, which importers treat as an event-driven signal
+    assert (by_name["firing"].type, by_name["firing"].variability) == ("Integer", "discrete")
     assert by_name["torque"].unit == "N.m" and by_name["torque_command"].unit == "N.m"
     assert by_name["lever_arm"].unit == "m" and by_name["min_on_time"].unit == "s"
     assert float(by_name["max_torque"].start) == pytest.approx(1e-4 * 4.4482216152605 * 0.3048, rel=1e-12)
@@ -159,7 +161,7 @@ def test_outputs_are_readable_in_initialization_mode(loaded):
         try:
             slave.setupExperiment(startTime=10.0)
             slave.enterInitializationMode()
-            outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+            outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
             if role == "controller":
                 slave.setReal([fmu.vr("attitude")], [1e-3])
                 k = discrete_controller(pd_controller(sat.total_inertia, 0.002, 0.7), 0.1)
@@ -477,7 +479,8 @@ def test_thruster_and_noisy_controller_states_round_trip_exactly(loaded):
             outputs = []
             for k in range(start, start + 40):
                 instance.setReal([fmu.vr(vr_in)], [1.5e-4 * np.sin(0.2 * k)])
-                outputs.append(instance.getReal([fmu.vr(n) for n in vr_out]))
+                outputs.append(instance.getReal([fmu.vr(n) for n in vr_out if n != "firing"])
+                               + (instance.getInteger([fmu.vr("firing")]) if "firing" in vr_out else []))
                 instance.doStep(k * 0.1, 0.1)
             return outputs
 
@@ -621,6 +624,59 @@ def test_ssp_runs_in_fmpy_and_stays_close_to_gauss_seidel(fmu_dir, loaded, spec,
     assert difference["root_moment_2"] < 1e-2 and difference["torque"] < 5e-2
     assert difference["thruster"] < 1e-9
     assert difference["attitude"] > 1e-8                       # it is not the same discrete loop
+
+
+def test_ssp_command_writes_the_loop_with_the_osp_step_and_one_parameter_set(fmu_dir, tmp_path):
+    """`python -m fmu ssp`: libcosim's step annotation, one named parameter set, fmpy reads it back."""
+    import xml.etree.ElementTree as ET
+    from fmpy.ssp.ssd import read_ssd
+
+    from fmu.ssp import OSP_NS, binding_parameter_set
+    path = tmp_path / "loop.ssp"
+    run = subprocess.run([sys.executable, "-m", "fmu", "ssp", "--fmus", str(fmu_dir), "--out", str(path),
+                          "--loop", "slew", "--modes", "6", "--stop-time", "50"],
+                         cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == str(path) and not list(tmp_path.glob(".*partial"))
+    with zipfile.ZipFile(path) as archive:
+        root = ET.fromstring(archive.read("SystemStructure.ssd"))
+        assert sorted(archive.namelist()) == ["SystemStructure.ssd", "resources/flexsat_controller.fmu",
+                                              "resources/flexsat_plant.fmu", "resources/flexsat_thruster.fmu"]
+    ssd_ns, ssc_ns = "http://ssp-standard.org/SSP1/SystemStructureDescription", \
+        "http://ssp-standard.org/SSP1/SystemStructureCommon"
+    experiment = root.find(f"{{{ssd_ns}}}DefaultExperiment")
+    assert float(experiment.get("stopTime")) == 50.0
+    [osp] = [a for a in experiment.iter(f"{{{ssc_ns}}}Annotation") if a.get("type") == "com.opensimulationplatform"]
+    step = osp.find(f"{{{OSP_NS}}}Algorithm/{{{OSP_NS}}}FixedStepAlgorithm")
+    spec = LoopSpec.ats_d_slew()
+    assert float(step.get("baseStepSize")) == spec.dt
+    # libcosim matches the element names with their "osp:" prefix, so the prefix itself matters
+    assert b"<osp:FixedStepAlgorithm" in zipfile.ZipFile(path).read("SystemStructure.ssd")
+    names = {p.get("name") for p in root.iter("{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
+                                              "ParameterSet")}
+    assert names == {"flexsat_loop"}
+    read_ssd(str(path))                                    # the SSD 1.0 schema
+    bound = {p.name: p.value for p in binding_parameter_set(path).parameters}
+    assert bound["plant.n_modes"] == "6" and float(bound["thruster.max_torque"]) == pytest.approx(spec.max_torque)
+    assert float(bound["controller.dt"]) == spec.dt
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--out", "loop.zip"], "--out must be a file name ending in .ssp"),
+    (["--out", "no/such/folder/loop.ssp"], "does not exist"),
+    (["--out", "x.ssp", "--fmus", "/nonexistent"], "lacks flexsat_"),
+    (["--out", "x.ssp", "--zeta", "1.5"], "--zeta"),
+    (["--out", "x.ssp", "--loop", "spin"], "argument --loop"),
+    (["--out", "x.ssp", "--satellite", "examples/four_booms_3d.toml"], "is a general satellite"),
+    (["--out", "x.ssp", "--stop-time", "-1"], "argument --stop-time"),
+])
+def test_ssp_command_bad_options_are_one_line(tmp_path, args, message):
+    run = subprocess.run([sys.executable, "-m", "fmu", "ssp", *[a.replace("x.ssp", str(tmp_path / "x.ssp"))
+                                                               for a in args]],
+                         cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2, run.stderr
+    assert message in run.stderr and len(run.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "x.ssp").exists()
 
 
 @pytest.mark.slow

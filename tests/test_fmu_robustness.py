@@ -539,7 +539,7 @@ MEMORY = """
         # one library load for all cycles: fmpy's own per-load allocations are not counted
         slave = FMU2Slave(guid=md.guid, unzipDirectory=fmu.unzip_directory,
                           modelIdentifier=md.coSimulation.modelIdentifier, instanceName=role)
-        outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+        outputs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
 
         def instance_cycle():
             slave.instantiate()

@@ -201,14 +201,16 @@ def test_thruster_fmu_state_round_trips_into_another_instance(built):
     _, fmus, satellite = built["science_satellite"]
     fmu = fmus["thruster"]
     commands = [fmu.vr(f"torque_command_{a}") for a in "xyz"]
-    outputs = [fmu.vr(u.variable.name) for u in fmu.model_description.outputs]
+    outputs = [fmu.vr(u.variable.name) for u in fmu.model_description.outputs if u.variable.type == "Real"]
+    firings = [fmu.vr(u.variable.name) for u in fmu.model_description.outputs if u.variable.type == "Integer"]
+    assert len(firings) == len(satellite.thrusters)          # the firings are discrete Integers
     slave, other = instantiate(fmu, "a"), instantiate(fmu, "b")
 
     def drive(instance, start):
         got = []
         for k in range(start, start + 30):
             instance.setReal(commands, [0.4 * np.sin(0.3 * k), -0.3 * np.cos(0.2 * k), 0.5 * np.sin(0.1 * k)])
-            got.append(instance.getReal(outputs))
+            got.append(instance.getReal(outputs) + instance.getInteger(firings))
             instance.doStep(k * DT, DT)
         return got
 

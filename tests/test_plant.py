@@ -826,3 +826,23 @@ def test_bode_analysis_bad_zeta(tmp_path, zeta):
     assert len(lines) == 1 and lines[0].startswith("error:") and "zeta" in lines[0]
     assert "Traceback" not in result.stderr
     assert not (tmp_path / "out" / "results.json").exists()
+
+
+def test_plant_of_modes_solved_already_equals_the_plant_of_a_count():
+    """plant(sat, NaturalModes) (the campaigns' batched modes) builds the same matrices as plant(sat, n)."""
+    from statespace import natural_modes
+    from statespace.batch_modes import batch_natural_modes
+    sat = Satellite.ats_d()
+    by_count = plant(sat, 8, 1e-3)
+    given = plant(sat, natural_modes(sat, 8), 1e-3)
+    for m in "ABCD":
+        np.testing.assert_array_equal(getattr(given, m), getattr(by_count, m))
+    # the batch's null vectors come from the adjugate, not the SVD: the same to round-off
+    batched = plant(sat, batch_natural_modes([sat], 8)[0], 1e-3)
+    for m in "ABCD":
+        np.testing.assert_allclose(getattr(batched, m), getattr(by_count, m), rtol=1e-11, atol=1e-14)
+    assert plant(sat, natural_modes(sat, 8)[:0], 1e-3).nstates == 4       # no flexible mode: rigid only
+    with pytest.raises(ValueError, match="belong to another satellite object"):
+        plant(Satellite.ats_d(), natural_modes(sat, 3))
+    with pytest.raises(ValueError, match="flexible modes in increasing frequency"):
+        plant(sat, natural_modes(sat, 4)[::-1])

@@ -82,7 +82,7 @@ VARIABLES = (
              unit="N.m", depends_on=("torque_command",),
              initial_depends_on=("torque_command",) + ACTUATOR_PARAMETERS),
     Variable("firing", "output", "thruster firing over the step from this communication point: -1, 0 or +1",
-             unit="1", depends_on=("torque_command",),
+             kind="Integer", depends_on=("torque_command",),
              initial_depends_on=("torque_command",) + ACTUATOR_PARAMETERS),
 )
 

@@ -93,7 +93,7 @@ VARIABLES = (
                f"this communication point (rated {t.thrust:g} N)", unit="N", **_FEED_THROUGH)
       for t in SATELLITE.thrusters),
     *(Variable(name, "output", f"firing of thruster {t.name!r} over the step from this communication point: "
-               f"0 or 1", unit="1", **_FEED_THROUGH) for name, t in zip(FIRINGS, SATELLITE.thrusters)),
+               f"0 or 1", kind="Integer", **_FEED_THROUGH) for name, t in zip(FIRINGS, SATELLITE.thrusters)),
     *(Variable(name, "output", f"net force along body axis {a} of the selected force commands (before "
                f"modulation)", unit="N", **_FEED_THROUGH) for name, a in zip(SIDE_FORCES, AXES)),
 )

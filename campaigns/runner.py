@@ -1,0 +1,140 @@
+"""Running a campaign on Dask: a local cluster of worker processes by default, any cluster by address.
+
+The driver draws every sample's values (`Campaign.table`), cuts the samples
+into tasks of `samples_per_task` consecutive samples, and submits them to
+a `dask.distributed.Client`; each task evaluates its samples together
+(`campaigns.evaluations.evaluate_samples`) and returns their rows.  The
+table is sorted by sample number, so it is the same whatever the number of
+workers and the order the tasks finish in.  A worker that dies mid-task
+loses nothing: the scheduler runs its tasks again elsewhere (Dask's own
+bookkeeping; a task is retried up to ``distributed.scheduler.allowed-failures``
+times).
+"""
+
+__all__ = ["run_campaign", "local_client", "default_samples_per_task"]
+
+import contextlib
+import math
+import os
+
+import numpy as np
+
+from .evaluations import EVALUATIONS, evaluate_samples
+
+#: BLAS threads per worker process: the workers are the parallelism, and threaded BLAS on
+#: small matrices only contends with them (benchmarks/timing.py)
+_WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def default_samples_per_task(evaluation, total, workers):
+    """Samples per task: a few tasks per worker, each long enough that Dask's overhead stays small.
+
+    Dask costs about a millisecond per task (benchmarks/campaign.py measures it); a margins sample
+    costs about 30 ms, a buckling one about 30 ms, a closed-loop one (20,000 steps) about 50 ms in a
+    batch.  At least 20 samples per task keeps the overhead near 1 %; at least 4 tasks per worker
+    keeps the workers busy to the end and lets a lost worker's share be redone quickly.
+    """
+    smallest = 20 if evaluation != "closed_loop" else 50
+    return max(1, min(500, max(smallest, math.ceil(total / (4 * max(workers, 1))))))
+
+
+@contextlib.contextmanager
+def local_client(workers=None):
+    """A `dask.distributed.Client` on a new `LocalCluster` of `workers` single-threaded processes.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Worker processes; default the machine's cores (``os.cpu_count()``).
+    """
+    from dask.distributed import Client, LocalCluster
+    workers = workers or os.cpu_count() or 1
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      env=_WORKER_ENV) as cluster, Client(cluster) as client:
+        yield client
+
+
+def run_campaign(campaign, client=None, samples_per_task=None, progress=False, on_result=None):
+    """Evaluate every sample of `campaign` on a Dask cluster; one row per sample.
+
+    Parameters
+    ----------
+    campaign : campaigns.Campaign
+    client : dask.distributed.Client, optional
+        Where to run; default a `local_client` for the duration of the call.
+    samples_per_task : int, optional
+        Default `default_samples_per_task`.
+    progress : bool
+        Show a progress bar of samples done (tqdm).
+    on_result : callable, optional
+        Called with the number of samples done after each task (tests use it to kill a worker).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Sorted by ``sample``: the dispersed quantities, the evaluation's
+        figures (`campaigns.evaluations`), ``error`` (empty when none) and
+        ``passed`` (no error, and every requirement of the campaign met).
+    """
+    if client is None:
+        with local_client() as local:
+            return run_campaign(campaign, local, samples_per_task, progress, on_result)
+    from dask.distributed import as_completed
+    names, values, seeds = campaign.table()
+    total = values.shape[0]
+    workers = max(1, len(client.scheduler_info().get("workers", {})))
+    if samples_per_task is None:
+        samples_per_task = default_samples_per_task(campaign.evaluation, total, workers)
+    elif isinstance(samples_per_task, bool) or not isinstance(samples_per_task, int) or samples_per_task < 1:
+        raise ValueError(f"samples_per_task must be an integer >= 1, got {samples_per_task!r}")
+    [shared] = client.scatter([campaign], broadcast=True)
+    futures = []
+    for start in range(0, total, samples_per_task):
+        block = slice(start, min(total, start + samples_per_task))
+        futures.append(client.submit(evaluate_samples, shared, list(range(block.start, block.stop)), names,
+                                     values[block], seeds[block].tolist(), pure=False))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=total, desc=f"{campaign.evaluation} campaign", unit="sample", mininterval=0.5)
+    rows, done = [], 0
+    try:
+        for future in as_completed(futures):
+            part = future.result()
+            rows.extend(part)
+            done += len(part)
+            if bar is not None:
+                bar.update(len(part))
+            if on_result is not None:
+                on_result(done)
+    finally:
+        if bar is not None:
+            bar.close()
+    return results_frame(campaign, rows)
+
+
+#: figures that are counts or numbers of things: nullable integers in the table
+_INTEGER_FIGURES = ("gain_crossovers", "firings", "worst_resonance", "worst_moment_boom")
+
+
+def results_frame(campaign, rows):
+    """The rows as a DataFrame sorted by sample, with ``passed`` from the requirements."""
+    import pandas as pd
+    frame = pd.DataFrame(rows).sort_values("sample", kind="stable").reset_index(drop=True)
+    evaluation = EVALUATIONS[campaign.evaluation]
+    if "closed_loop_stable" in frame:
+        frame["closed_loop_stable"] = frame["closed_loop_stable"].map(
+            lambda v: pd.NA if v is None or (isinstance(v, float) and math.isnan(v)) else bool(v)).astype("boolean")
+    for column in _INTEGER_FIGURES:
+        if column in frame:            # the same column type whether or not a sample failed (NaN)
+            frame[column] = frame[column].astype("Int64")
+    passed = frame["error"] == ""
+    if "closed_loop_stable" in frame:
+        passed &= frame["closed_loop_stable"].fillna(False).astype(bool)
+    for requirement in campaign.applied_requirements:
+        passed &= requirement.holds(frame[requirement.figure].astype(float).to_numpy())
+    frame["passed"] = passed.astype(bool)
+    missing = set(evaluation.figures) - set(frame)
+    if missing:
+        raise RuntimeError(f"rows lack the figures {sorted(missing)}")
+    return frame
