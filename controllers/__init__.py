@@ -11,8 +11,13 @@
 - `controllers.thruster_selection`: a three-axis torque command to the
   forces of one-sided on/off thrusters (exact torque, least force and side
   force), and the chain selection -> PWPF -> thrusters as blocks;
+- `controllers.slew`: slew commands (step, bang-coast-bang, versine) with
+  their spectra at the modal frequencies;
+- `controllers.reaction_wheel`: a reaction wheel (torque and speed limits,
+  viscous and Coulomb friction, stepped exactly);
 - `controllers.closed_loop`: the fixed-step closed-loop simulator of a plant
   from `statespace.plant` with these models;
+- `controllers.batch_loop`: many single-axis loops stepped together (Monte Carlo);
 - `controllers.metrics`: closed-loop figures with stated definitions (settling
   time, overshoot, steady error, limit cycles, firings, propellant mass).
 
