@@ -6,7 +6,10 @@ from polynomial roots of a high-order transfer function (python-control's
 reports only the first crossover.  Here every crossover is bracketed on the
 plant's modal grid (`statespace.frequency_grid`, which holds every modal
 frequency and anti-resonance) and refined with Brent's method on the exact
-loop gain.  Closed-loop stability is decided from the eigenvalues of the
+loop gain, all crossovers of one kind at once (`brentq_all`: scipy's
+brentq step for step on every bracket, the loop evaluated once per step for
+all of them); the |S| and |T| peaks likewise, with scipy's bounded scalar
+minimization.  Closed-loop stability is decided from the eigenvalues of the
 closed-loop state matrix.
 """
 
@@ -16,10 +19,10 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
-from .frequency_response import check_signal, check_frequencies, evaluate, frequency_grid
-from .plant import check_modal_plant, modal_parameters
+from .frequency_response import _frequency_grid, _modal_data, brentq_all, check_signal, check_frequencies, \
+    in_lockstep, siso_evaluator
+from .plant import check_modal_plant
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,11 @@ def _coupled_blocks(system):
     residues add, and the copies a single loop cannot reach would otherwise
     stay at their open-loop poles.
     """
+    return control.ss(*_coupled_matrices(system))
+
+
+def _coupled_matrices(system):
+    """The matrices A, B, C, D of `_coupled_blocks(system)`."""
     a = np.asarray(system.A, float)
     b = np.asarray(system.B, float)[1::2, 0]
     c = np.asarray(system.C, float)[0]
@@ -145,7 +153,31 @@ def _coupled_blocks(system):
         a_min[2 * k + 1, 2 * k], a_min[2 * k + 1, 2 * k + 1] = -w2, -two_zeta_w
         b_min[2 * k + 1, 0] = 1.0
         c_min[0, 2 * k], c_min[0, 2 * k + 1] = position[members].sum(), velocity[members].sum()
-    return control.ss(a_min, b_min, c_min, system.D)
+    return a_min, b_min, c_min, np.asarray(system.D, float)
+
+
+def _closed_loop_matrix(pair, controller):
+    """State matrix of the loop `controller` -> `pair` closed by unit negative feedback.
+
+    That of ``control.feedback(_coupled_blocks(pair) * controller, 1)``, entry for
+    entry: the same series and feedback formulas of python-control (controller
+    states first), written out for SISO systems without building the
+    intermediate systems.
+    """
+    a_p, b_p, c_p, d_p = _coupled_matrices(pair)
+    k = control.ss(controller)       # the realization python-control's series connection uses
+    a_k, b_k, c_k, d_k = (np.asarray(m, float) for m in (k.A, k.B, k.C, k.D))
+    # series P K: x = (x_K, x_P), u_P = y_K
+    a = np.block([[a_k, np.zeros((a_k.shape[0], a_p.shape[1]))], [b_p @ c_k, a_p]])
+    b = np.concatenate((b_k, b_p @ d_k), axis=0)
+    c = np.concatenate((d_p @ c_k, c_p), axis=1)
+    d = d_p @ d_k
+    # u = r - y: A - B (1 + D)^-1 C
+    f = np.eye(1) + np.ones((1, 1)) @ d
+    if not f[0, 0]:
+        raise ValueError("I - sign * D2 * D1 is singular to working precision.")     # as python-control
+    gain = np.linalg.solve(f, np.ones((1, 1)))
+    return a + -1 * b @ gain @ c        # python-control's A1 + sign * B1 @ E_D2 @ C1, operation for operation
 
 
 def analyze_loop(plant_system, controller, output="attitude", input="torque", omega=None, band=None):
@@ -178,20 +210,129 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     o = check_signal(plant_system, "output", output)
     i = check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
+    data = _modal_data(pair)       # the pair's modal form, read once (the plant is checked above)
     if omega is None:
-        base = frequency_grid(pair, band, points=4000)
+        base = _frequency_grid(data, band, points=4000)
         omega = check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])), limit=None)
     else:
         omega = check_frequencies(omega)
 
+    pair_at = siso_evaluator(data)      # the refinements evaluate the loop a few dozen times
+    controller_at = _response_of(controller)
+
     def loop_at(w):
         w = np.atleast_1d(np.asarray(w, float))
-        return evaluate(pair, w)[0, 0] * np.asarray(controller(1j * w)).reshape(-1)
+        return pair_at(w) * controller_at(1j * w)
 
-    closed = control.feedback(_coupled_blocks(pair) * controller, 1)
-    poles = np.linalg.eigvals(control.ss(closed).A)
-    w_n, _ = modal_parameters(plant_system)
+    poles = np.linalg.eigvals(_closed_loop_matrix(pair, controller))
+    w_n = data[0]
     return _analysis(loop_at, omega, w_n[w_n > 0], bool(np.all(poles.real < 0)))
+
+
+def _response_of(controller):
+    """s (complex array) -> K(s), shape like s: the SISO `controller`'s response.
+
+    A transfer function is evaluated as python-control evaluates it (Horner
+    on numerator and denominator, the same operations in the same order, so
+    the same values), without the per-call overhead of ``controller(s)``.
+    """
+    if not isinstance(controller, control.TransferFunction):
+        return lambda s: np.asarray(controller(s)).reshape(-1)
+    numerator, denominator = controller.num_array[0, 0], controller.den_array[0, 0]
+
+    def horner(coefficients, s):
+        # numpy.polyval's loop
+        y = np.zeros_like(s)
+        for c in coefficients:
+            y = y * s + c
+        return y
+
+    def response(s):
+        s = np.atleast_1d(s).astype(complex, copy=False)
+        with np.errstate(all="warn"):        # python-control warns at a pole
+            return horner(numerator, s) / horner(denominator, s)
+    return response
+
+
+def _bounded_minimum(a, b, xatol, maxiter=500):
+    """scipy's ``minimize_scalar(method="bounded")`` (Brent's fminbound: golden section with
+    parabolic steps), statement for statement, as a generator for `in_lockstep`.
+
+    Yields each abscissa to evaluate and is sent the objective there; returns
+    (x, f(x)) of the minimum, as minimize_scalar's ``x`` and ``fun``.
+    """
+    sqrt_eps = np.sqrt(2.2e-16)
+    golden_mean = 0.5 * (3.0 - np.sqrt(5.0))
+    fulc = a + golden_mean * (b - a)
+    nfc, xf = fulc, fulc
+    rat = e = 0.0
+    x = xf
+    fx = yield x
+    num = 1
+    ffulc = fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = sqrt_eps * np.abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while np.abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = 1
+        # a parabola through the three best points, once the steps are large enough
+        if np.abs(e) > tol1:
+            golden = 0
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = np.abs(q)
+            r = e
+            e = rat
+            # its minimum, if well inside the interval and a smaller step than the one before last
+            if (np.abs(p) < np.abs(0.5 * q * r)) and (p > q * (a - xf)) and (p < q * (b - xf)):
+                rat = (p + 0.0) / q
+                x = xf + rat
+                if ((x - a) < tol2) or ((b - x) < tol2):
+                    si = np.sign(xm - xf) + ((xm - xf) == 0)
+                    rat = tol1 * si
+            else:
+                golden = 1
+        if golden:      # a golden-section step into the larger part
+            if xf >= xm:
+                e = a - xf
+            else:
+                e = b - xf
+            rat = golden_mean * e
+
+        si = np.sign(rat) + (rat == 0)
+        x = xf + si * np.maximum(np.abs(rat), tol1)
+        fu = yield x
+        num += 1
+
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = x, fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if (fu <= fnfc) or (nfc == xf):
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = x, fu
+            elif (fu <= ffulc) or (fulc == xf) or (fulc == nfc):
+                fulc, ffulc = x, fu
+
+        xm = 0.5 * (a + b)
+        tol1 = sqrt_eps * np.abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= maxiter:
+            break
+    return xf, fx
 
 
 def _analysis(loop_at, omega, modal_frequencies, stable):
@@ -199,22 +340,22 @@ def _analysis(loop_at, omega, modal_frequencies, stable):
     loop = loop_at(omega)
     magnitude = np.abs(loop)
 
-    gain_crossovers = []
+    # |L| = 1 between grid points where log |L| changes sign; all refined together
     log_gain = np.log(magnitude)
-    for k in np.nonzero(np.sign(log_gain[:-1]) != np.sign(log_gain[1:]))[0]:
-        w = brentq(lambda x: np.log(np.abs(loop_at(x)[0])), omega[k], omega[k + 1], xtol=1e-14 * omega[k])
-        value = loop_at(w)[0]
+    k = np.nonzero(np.sign(log_gain[:-1]) != np.sign(log_gain[1:]))[0]
+    gain_w = brentq_all(lambda x: np.log(np.abs(loop_at(x))), omega[k], omega[k + 1], log_gain[k], log_gain[k + 1],
+                        xtol=1e-14 * omega[k])
+    gain_crossovers = []
+    for w, value in zip(gain_w, loop_at(gain_w) if k.size else ()):
         phase = _wrap_deg(np.angle(value))
         # the phase distance to -180 degrees, whichever way is shorter
-        gain_crossovers.append(Crossover(w, abs(value), phase, 180.0 - abs(phase)))
-    phase_crossovers = []
+        gain_crossovers.append(Crossover(float(w), abs(value), phase, 180.0 - abs(phase)))
     imag = loop.imag
-    for k in np.nonzero((np.sign(imag[:-1]) != np.sign(imag[1:])) & (loop.real[:-1] < 0)
-                        & (loop.real[1:] < 0))[0]:
-        w = brentq(lambda x: loop_at(x)[0].imag, omega[k], omega[k + 1], xtol=1e-14 * omega[k])
-        value = loop_at(w)[0]
-        phase_crossovers.append(Crossover(w, abs(value), _wrap_deg(np.angle(value)),
-                                          -20 * np.log10(abs(value))))
+    k = np.nonzero((np.sign(imag[:-1]) != np.sign(imag[1:])) & (loop.real[:-1] < 0) & (loop.real[1:] < 0))[0]
+    phase_w = brentq_all(lambda x: loop_at(x).imag, omega[k], omega[k + 1], imag[k], imag[k + 1],
+                         xtol=1e-14 * omega[k])
+    phase_crossovers = [Crossover(float(w), abs(value), _wrap_deg(np.angle(value)), -20 * np.log10(abs(value)))
+                        for w, value in zip(phase_w, loop_at(phase_w) if k.size else ())]
 
     gm = min((c.margin for c in phase_crossovers), key=abs, default=np.inf)
     pm = min((c.margin for c in gain_crossovers), default=np.inf)
@@ -223,22 +364,31 @@ def _analysis(loop_at, omega, modal_frequencies, stable):
     delays = [np.radians((c.phase_deg + 180.0) % 360.0) / c.omega_rad_s for c in gain_crossovers]
     dm = min(delays, default=np.inf)
 
-    def peak_of(function):
+    # the |S| and |T| peaks: the grid's largest value, refined between its neighbours
+    # (both searches side by side, one loop evaluation per step for the two)
+    peaks = [lambda value: 1 / np.abs(1 + value), lambda value: np.abs(value / (1 + value))]
+    results, searches, refined = [], [], []
+    for n, function in enumerate(peaks):
         values = function(loop)
         k = int(np.argmax(values))
-        peak_w, peak = omega[k], values[k]
+        results.append((omega[k], values[k]))
         if 0 < k < omega.size - 1:
-            result = minimize_scalar(lambda x: -function(loop_at(x))[0], bounds=(omega[k - 1], omega[k + 1]),
-                                     method="bounded", options={"xatol": 1e-12 * omega[k]})
-            if -result.fun > peak:
-                peak_w, peak = float(result.x), float(-result.fun)
-        return float(peak), float(peak_w)
+            searches.append(_bounded_minimum(omega[k - 1], omega[k + 1], 1e-12 * omega[k]))
+            refined.append(n)
 
-    peak, peak_w = peak_of(lambda value: 1 / np.abs(1 + value))
-    complementary, complementary_w = peak_of(lambda value: np.abs(value / (1 + value)))
+    def objective(x, which):
+        value = loop_at(x)
+        return np.where(np.asarray(refined)[which] == 0, -peaks[0](value), -peaks[1](value))
+
+    for n, (w, minimum) in zip(refined, in_lockstep(searches, objective)):
+        if -minimum > results[n][1]:
+            results[n] = (w, -minimum)
+    (peak_w, peak), (complementary_w, complementary) = ((float(w), float(v)) for w, v in results)
     at_modes = loop_at(modal_frequencies) if modal_frequencies.size else np.zeros(0, complex)
-    modal = tuple(ModalMargin(n + 1, float(modal_frequencies[n]), float(20 * np.log10(abs(at_modes[n]))),
-                              _wrap_deg(np.angle(at_modes[n])), float(abs(1 + at_modes[n])))
-                  for n in range(modal_frequencies.size))
+    gain_db = 20 * np.log10(np.abs(at_modes))
+    phase_deg = (np.degrees(np.angle(at_modes)) + 180.0) % 360.0 - 180.0      # as _wrap_deg
+    distance = np.abs(1 + at_modes)
+    modal = tuple(ModalMargin(n + 1, w, g, p, r) for n, (w, g, p, r) in enumerate(zip(
+        modal_frequencies.tolist(), gain_db.tolist(), phase_deg.tolist(), distance.tolist())))
     return LoopAnalysis(omega, loop, tuple(gain_crossovers), tuple(phase_crossovers), float(gm), float(pm),
                         float(dm), peak, peak_w, modal, stable, complementary, complementary_w)

@@ -42,17 +42,32 @@ def _pair_data(pair):
 
 def _sampled_response(pair, dt, omega):
     """G_d(exp(j omega dt)) of a SISO modal plant, shape (n,)."""
+    return _sampled_evaluator(pair, dt)(omega)
+
+
+def _sampled_evaluator(pair, dt):
+    """`_sampled_response` bound to `pair` and `dt`: the blocks' hold discretization computed once,
+    for the loop analysis that evaluates the loop a few dozen times.
+
+    Returns
+    -------
+    callable
+        omega (rad/s, array_like, shape (n,)) -> G_d(exp(j omega dt)), shape (n,), complex.
+    """
     w_n, zeta, position, velocity, direct = _pair_data(pair)
     phi, gamma = zoh_blocks(w_n, zeta, dt)
     # 1 - Phi_11 = w^2 Gamma_1 (exact for the flexible blocks), and Phi_11 - Phi_22 as computed
     one_minus_11 = np.where(w_n > 0, w_n**2 * gamma[:, 0], 0.0)
     one_minus_22 = one_minus_11 + (phi[:, 0, 0] - phi[:, 1, 1])
-    z_minus_1 = np.expm1(1j * np.asarray(omega, float) * dt)[:, None]
-    det = (z_minus_1**2 + z_minus_1 * (one_minus_11 + one_minus_22)
-           + (one_minus_11 * one_minus_22 - phi[:, 0, 1] * phi[:, 1, 0]))
-    first = (z_minus_1 + one_minus_22) * gamma[:, 0] + phi[:, 0, 1] * gamma[:, 1]
-    second = phi[:, 1, 0] * gamma[:, 0] + (z_minus_1 + one_minus_11) * gamma[:, 1]
-    return direct + np.sum((position * first + velocity * second) / det, axis=1)
+
+    def response(omega):
+        z_minus_1 = np.expm1(1j * np.asarray(omega, float) * dt)[:, None]
+        det = (z_minus_1**2 + z_minus_1 * (one_minus_11 + one_minus_22)
+               + (one_minus_11 * one_minus_22 - phi[:, 0, 1] * phi[:, 1, 0]))
+        first = (z_minus_1 + one_minus_22) * gamma[:, 0] + phi[:, 0, 1] * gamma[:, 1]
+        second = phi[:, 1, 0] * gamma[:, 0] + (z_minus_1 + one_minus_11) * gamma[:, 1]
+        return direct + np.sum((position * first + velocity * second) / det, axis=1)
+    return response
 
 
 def sampled_frequency_response(plant_system, dt, omega, output="attitude", input="torque"):
@@ -158,10 +173,12 @@ def analyze_sampled_loop(plant_system, controller, output="attitude", input="tor
         if np.any(omega > np.pi / dt * (1 + 1e-12)):
             raise ValueError(f"omega must lie in (0, pi / dt] = (0, {np.pi / dt:.6g}] rad/s for dt = {dt!r} s")
 
+    pair_at = _sampled_evaluator(pair, dt)
+
     def loop_at(w):
         w = np.atleast_1d(np.asarray(w, float))
         z = np.exp(1j * w * dt)
-        return (_sampled_response(pair, dt, w) * np.asarray(controller(z)).reshape(-1) * z**-delay_steps)
+        return (pair_at(w) * np.asarray(controller(z)).reshape(-1) * z**-delay_steps)
 
     w_n, zeta = modal_parameters(pair)
     aliased = _folded(w_n[w_n > 0] * np.sqrt(1 - zeta[w_n > 0]**2), dt)
