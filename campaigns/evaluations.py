@@ -174,26 +174,17 @@ def _loop_figures(analysis):
 
 
 def _analyze(g, controller, design, output, input):
-    """The loop's analysis on a grid from a decade below the rigid-body crossover (or the first mode).
-
-    The default grid of `analyze_loop` starts a decade below the first flexible mode: a controller
-    slower than that (a stiff satellite, a low bandwidth) would have its rigid-body crossover
-    outside the grid, and the sample would pass with infinite margins.
-    """
+    """The loop's analysis (on the plant's modal grid, widened to hold the rigid-body crossover)."""
     from controllers.attitude import discrete_controller
     from statespace import analyze_loop, analyze_sampled_loop
-    from statespace.plant import modal_parameters
-    w_n, _ = modal_parameters(g)
-    flexible = w_n[w_n > 0]
-    low = 0.1 * min(design.controller_bandwidth_rad_s, flexible.min())
     if design.dt_s is None:
-        analysis = analyze_loop(g, controller, output, input, band=(low, 10 * flexible.max()))
+        analysis = analyze_loop(g, controller, output, input)
     else:
         analysis = analyze_sampled_loop(g, discrete_controller(controller, design.dt_s), output, input,
-                                        delay_steps=design.delay_steps, low=low)
+                                        delay_steps=design.delay_steps)
     if not analysis.gain_crossovers:
-        raise ValueError(f"the loop {output}/{input} has no gain crossover from {low:.3g} rad/s up: the design "
-                         f"does not control this sample (its margins would read infinite)")
+        raise ValueError(f"the loop {output}/{input} has no gain crossover: the design does not control this "
+                         f"sample (its margins would read infinite)")
     return analysis
 
 

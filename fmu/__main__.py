@@ -4,7 +4,10 @@ Without ``--native``: writes flexsat_plant.fmu, flexsat_controller.fmu and
 flexsat_thruster.fmu into DIR (pythonfmu, FMI 2.0 co-simulation; see
 `fmu.build`).  With ``--native``: writes the Python-free plant FMU
 flexsat_native_plant.fmu (compiled C, Model Exchange and Co-Simulation; see
-`fmu.native`).
+`fmu.native`), then flexsat_native_controller.fmu and
+flexsat_native_thruster.fmu (compiled C, Co-Simulation; see
+`fmu.native_loop`), and prints the three paths (a general satellite: the
+plant only, the native controller and thruster are single-axis).
 
 Both plant FMUs are built for ``--satellite`` (a TOML file of either
 schema; default ATS-D), with ``--modes`` and ``--zeta`` as the start values
@@ -32,6 +35,11 @@ traceback.  A failed build leaves no output folder it created and no
 partial FMU: the FMUs are built in a folder of the run's own inside DIR (a
 unique temporary name, so that concurrent builds into one DIR do not
 collide) and renamed into place when complete.
+
+``python -m fmu ssp --out LOOP.ssp [--fmus DIR] [--satellite F.toml] [--modes N] [--zeta Z]
+[--stop-time S]`` writes the paper satellite's attitude-hold loop as an SSP 1.0 file (`fmu.ssp`),
+building the three pythonfmu FMUs unless ``--fmus`` names a folder of built ones; a bad value is
+exit status 2, a failed build 1.
 """
 
 import argparse
@@ -87,8 +95,10 @@ def _positive_float(text):
 def _add_ssp(commands):
     ssp = commands.add_parser(
         "ssp", help="write the closed loop (plant, controller, thruster FMUs) as an SSP 1.0 file",
-        description="Write the paper satellite's closed loop as an SSP 1.0 file: the plant, PD controller and "
-                    "thruster FMUs, their connections, one parameter set binding every component's "
+        description="Write the paper satellite's closed loop as an SSP 1.0 file: the attitude hold against "
+                    "the microthruster (the PD controller's torque on the body, fmu.master.LoopSpec.paper_hold; "
+                    "the thruster FMU supplies the disturbance), the plant, controller and thruster FMUs, "
+                    "their connections, one parameter set binding every component's "
                     "parameters, and the master's fixed step in the annotation OSP tools read "
                     "(osp:FixedStepAlgorithm) beside flexsat's own.  The FMUs are built (pythonfmu) for "
                     "--satellite, --modes and --zeta unless --fmus names a folder of built ones.")
@@ -98,9 +108,6 @@ def _add_ssp(commands):
     ssp.add_argument("--satellite", metavar="FILE.toml", help="satellite of the paper's schema (default: ATS-D)")
     ssp.add_argument("--modes", type=int, default=10, metavar="N", help="the plant's n_modes (default 10)")
     ssp.add_argument("--zeta", type=float, default=1e-3, metavar="Z", help="modal damping, [0, 1) (default 1e-3)")
-    ssp.add_argument("--loop", choices=("hold", "slew"), default="hold",
-                     help="hold: the linear attitude hold against the microthruster; slew: the 5e-3 rad slew "
-                          "through the PWPF thrusters (fmu.master.LoopSpec.paper_hold / paper_slew)")
     ssp.add_argument("--stop-time", type=_positive_float, metavar="S", help="DefaultExperiment stopTime, s")
     ssp.add_argument("--cc", metavar="COMPILER", help="C compiler for the FMUs' status shim (default: $CC or cc)")
 
@@ -123,8 +130,7 @@ def _write_ssp(args):
                          f"name (python -m fmu build --satellite)")
     from .build import build_fmus, configure_plant
     plant = configure_plant(satellite, args.modes, args.zeta, labels=PLANT_LABELS)     # checks --modes, --zeta
-    build = LoopSpec.paper_slew if args.loop == "slew" else LoopSpec.paper_hold
-    spec = build(satellite, n_modes=args.modes, zeta=args.zeta)
+    spec = LoopSpec.paper_hold(satellite, n_modes=args.modes, zeta=args.zeta)
     with tempfile.TemporaryDirectory(prefix="flexsat_ssp.") as scratch:
         folder = Path(args.fmus) if args.fmus else Path(scratch)
         if args.fmus:
@@ -134,7 +140,11 @@ def _write_ssp(args):
                                  f"`python -m fmu build --out {args.fmus}`)")
         else:
             build_fmus(folder, compiler=native.find_compiler(args.cc, "--cc"), satellite=plant)
-        staging = out.with_name(f".{out.name}.partial")
+        # a staging file of this run's own (concurrent runs writing one --out do not collide), renamed
+        # into place when complete
+        handle, name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".partial")
+        os.close(handle)
+        staging = Path(name)
         try:
             write_ssp(staging, folder, spec, stop_time=args.stop_time)
             os.replace(staging, out)
@@ -159,7 +169,8 @@ def main(argv=None):
                        help="output folder (created; removed again if the build fails)")
     build.add_argument("--cc", metavar="COMPILER", help="C compiler (default: $CC or cc)")
     build.add_argument("--native", action="store_true",
-                       help="build the Python-free plant FMU (Model Exchange and Co-Simulation in C)")
+                       help="build the Python-free FMUs: the plant (Model Exchange and Co-Simulation in C), "
+                            "the controller and the thruster (Co-Simulation in C)")
     from . import native
     native_options = build.add_argument_group("the plant FMU (--station, --nominal-input and --name: only "
                                               "with --native)")
@@ -182,7 +193,8 @@ def main(argv=None):
             return 130
         return 0
     if args.native:
-        return native.run(args)
+        from . import native_loop
+        return native_loop.run(args)
     given = [option for dest, option in native.NATIVE_OPTIONS
              if dest not in PLANT_OPTIONS and getattr(args, dest) not in (None, [])]
     if given:

@@ -50,6 +50,14 @@ together for one satellite, as the plant FMU already changes its variables
 with the schema; a folder never holds a controller of one loop and a plant
 of another.
 
+The reaction-wheel FMU, flexsat_wheel.fmu (`build_wheel_fmu`; model
+fmu/slaves/flexsat_wheel_model.py: `controllers.reaction_wheel`, input
+``torque_command``, outputs ``torque``, ``wheel_speed``, ``wheel_momentum``),
+is the alternative actuator to the thruster FMU's thruster pair, for the
+paper's single-axis satellite only.  It is built on its own, not by
+`build_fmus`, so that the three FMUs of a loop (and their GUIDs) stay as they
+are; it is packaged exactly as they are (below).
+
 Each FMU is built with pythonfmu's `FmuBuilder.build_FMU` from a staged copy
 of its slave script and carries everything it needs to run, in
 ``resources/``:
@@ -114,7 +122,8 @@ complete, and two builds into the same folder at once do not collide
 """
 
 __all__ = ["build_fmus", "FMUS", "THREE_AXIS_MODELS", "source_tag", "SUPPORTED_PYTHONFMU", "configure_plant",
-           "PlantConfiguration", "read_satellite", "thruster_fmu_problem", "PLANT_RESOURCE", "BuildError",
+           "build_wheel_fmu", "WHEEL_FMU", "PlantConfiguration", "read_satellite", "thruster_fmu_problem",
+           "PLANT_RESOURCE", "BuildError",
            "fingerprint_guid", "finish_model_description", "flexsat_version"]
 
 import ast
@@ -155,6 +164,30 @@ THREE_AXIS_MODELS = {
     "flexsat_controller": "flexsat_controller_three_axis_model.py",
     "flexsat_thruster": "flexsat_thruster_three_axis_model.py",
 }
+
+#: the reaction-wheel FMU of `build_wheel_fmu`: (stem, model in fmu/slaves, modelIdentifier, project packages
+#: carried); it is not in `FMUS` (nor in `source_tag`), so adding it changed none of the three FMUs
+WHEEL_FMU = ("flexsat_wheel", "flexsat_wheel_model.py", "FlexsatWheel", ("statespace", "controllers"))
+
+#: the wheel FMU's entry module (staged as ``flexsat_wheel__<tag>.py``): the two-branch body of
+#: fmu/slaves/flexsat_thruster.py, which fmu/slaves/flexsat_plant.py explains
+WHEEL_ENTRY = '''"""FMI entry module of the flexsat reaction-wheel FMU (written by fmu/build.py: `build_wheel_fmu`).
+
+pythonfmu imports this module (its name is in resources/slavemodule.txt) and
+instantiates the Fmi2Slave subclass it finds in it.  The model itself is
+`flexsat_wheel_model` (fmu/slaves/flexsat_wheel_model.py).  The two branches
+compensate pythonfmu 0.7.0's findClass, as fmu/slaves/flexsat_plant.py explains.
+"""
+
+import importlib
+
+_model = importlib.import_module(__name__.replace("flexsat_wheel", "flexsat_wheel_model", 1))
+if locals() is not globals():           # executed by pythonfmu's findClass
+    _model.support.balance_find_class(globals())
+else:                                   # the import
+    FlexsatWheel = _model.FlexsatWheel
+    globals()[""] = FlexsatWheel
+'''
 
 REQUIREMENTS = "numpy>=1.26\nscipy>=1.11\ncontrol>=0.10.1\n"
 
@@ -540,6 +573,32 @@ def _stage(staging, stem, tag, resources=None, model=None):
     return slave, files
 
 
+def _wheel_tag(digest):
+    """The wheel FMU's module tag: ``wheel_<source_tag>_<hash of its model and entry module>``."""
+    model = (SLAVES / WHEEL_FMU[1]).read_bytes()
+    return f"wheel_{digest}_{hashlib.sha256(model + WHEEL_ENTRY.encode()).hexdigest()[:8]}"
+
+
+def _stage_wheel(staging, tag):
+    """Stage the wheel FMU as `_stage` stages the others: (entry script, project files)."""
+    stem, model, _, packages = WHEEL_FMU
+    folder = staging / stem
+    folder.mkdir()
+    slave = folder / f"{stem}__{tag}.py"
+    slave.write_text(WHEEL_ENTRY, encoding="utf-8")
+    files = [folder / f"{stem}_model__{tag}.py", folder / f"{SUPPORT}__{tag}.py"]
+    shutil.copy2(SLAVES / model, files[0])
+    shutil.copy2(SLAVES / f"{SUPPORT}.py", files[1])
+    for package in packages:
+        target = folder / f"{package}__{tag}"
+        _copy_package(package, target, packages, tag)
+        files.append(target)
+    requirements = folder / "requirements.txt"
+    requirements.write_text(REQUIREMENTS)
+    files.append(requirements)
+    return slave, files
+
+
 def _temporary_beside(path):
     """A new empty file with a unique name in the folder of `path` (for an atomic os.replace onto it)."""
     handle, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -673,6 +732,28 @@ print(chr(10).join(str(path) for path in written.values()))
 """
 
 
+def _require_supported_pythonfmu():
+    import pythonfmu
+    if pythonfmu.__version__ != SUPPORTED_PYTHONFMU:
+        raise BuildError(f"pythonfmu {pythonfmu.__version__} is installed; the FMUs are written for pythonfmu "
+                         f"{SUPPORTED_PYTHONFMU}, whose binary they carry and whose reference counting the "
+                         f"slaves compensate: pip install pythonfmu=={SUPPORTED_PYTHONFMU}")
+
+
+#: `build_wheel_fmu` in a fresh process (argv: out, compiler or "")
+_SUBPROCESS_WHEEL_BUILD = """
+import sys
+from fmu.build import BuildError, build_wheel_fmu
+out, compiler = sys.argv[1:3]
+try:
+    written = build_wheel_fmu(out, compiler or None)
+except (BuildError, OSError, ValueError, ArithmeticError) as error:
+    print(str(error).replace(chr(10), " | "), file=sys.stderr)
+    sys.exit(1)
+print(written)
+"""
+
+
 def _build_in_subprocess(out, compiler, plant):
     with tempfile.TemporaryDirectory(prefix="flexsat_fmu_configuration_") as tmp:
         configuration = ""
@@ -693,6 +774,7 @@ def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
     For a general satellite the three FMUs are those of its three-axis loop
     (see the module); a general satellite whose thrusters cannot give torque
     about every signed axis gets no thruster FMU (a `UserWarning` says why).
+    The reaction-wheel FMU is not among them: `build_wheel_fmu` builds it.
 
     Parameters
     ----------
@@ -738,11 +820,7 @@ def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
                       f"and controller FMUs are built)", stacklevel=2)
     if not _pythonfmu_usable():
         return _build_in_subprocess(out, compiler, plant)
-    import pythonfmu
-    if pythonfmu.__version__ != SUPPORTED_PYTHONFMU:
-        raise BuildError(f"pythonfmu {pythonfmu.__version__} is installed; the FMUs are written for pythonfmu "
-                         f"{SUPPORTED_PYTHONFMU}, whose binary they carry and whose reference counting the "
-                         f"slaves compensate: pip install pythonfmu=={SUPPORTED_PYTHONFMU}")
+    _require_supported_pythonfmu()
     from pythonfmu.builder import FmuBuilder
 
     out = Path(out)
@@ -779,3 +857,68 @@ def build_fmus(out, compiler=None, satellite=None, modes=None, zeta=None):
             if f"_{digest}" in name:
                 del sys.modules[name]
     return written
+
+
+def build_wheel_fmu(out, compiler=None):
+    """Build flexsat_wheel.fmu, the reaction-wheel FMU, into `out`; returns its path.
+
+    The wheel (fmu/slaves/flexsat_wheel_model.py, `controllers.reaction_wheel`)
+    is the single-axis actuator of the paper's satellite (`statespace.Satellite`,
+    default ATS-D): the alternative to the thruster FMU's thruster pair
+    (input ``torque_command``, output ``torque``, as that pair).  It is not
+    built for general satellites, whose three-axis loop has no wheel, and
+    carries no satellite: its parameters (SI, defaults the ATS-D-scale wheel
+    of ``scenarios/closed_loop.py``) are the wheel's.  It is packaged as the
+    FMUs of `build_fmus` are (tagged bundled code, status shim, fingerprint
+    GUID, one atomic write), and built apart from them so that their files,
+    GUIDs and `build_fmus`' result stay the three FMUs of a loop.
+
+    Parameters
+    ----------
+    out : str or Path
+        Output folder (created).
+    compiler : str, optional
+        C compiler for the status shim (default ``$CC``, else ``cc``).
+
+    Returns
+    -------
+    Path
+        The written ``flexsat_wheel.fmu``.
+
+    Raises
+    ------
+    BuildError
+        A build step failed.
+    """
+    if not _pythonfmu_usable():
+        command = [sys.executable, "-c", _SUBPROCESS_WHEEL_BUILD, str(out), compiler or ""]
+        result = subprocess.run(command, cwd=REPO, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise BuildError(result.stderr.strip().splitlines()[-1] if result.stderr.strip() else
+                             f"the wheel FMU build failed with status {result.returncode}")
+        return Path(result.stdout.strip())
+    _require_supported_pythonfmu()
+    from pythonfmu.builder import FmuBuilder
+
+    stem, _, model_identifier, _ = WHEEL_FMU
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    digest = source_tag()
+    saved_path = list(sys.path)
+    saved_modules = set(sys.modules)
+    try:
+        with tempfile.TemporaryDirectory(prefix="flexsat_fmu_build_") as tmp:
+            staging = Path(tmp)
+            shim = compile_shim(staging / "status_shim.so", compiler)
+            slave, files = _stage_wheel(staging, _wheel_tag(digest))
+            built = FmuBuilder.build_FMU(
+                slave, dest=staging / f"{stem}.fmu", project_files=files,
+                canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+                canHandleVariableCommunicationStepSize=False)
+            return _install_shim(Path(built), out / f"{stem}.fmu", model_identifier, shim)
+    finally:
+        # the builder imports the staged modules and leaves their folder on sys.path
+        sys.path[:] = saved_path
+        for name in set(sys.modules) - saved_modules:
+            if f"_{digest}" in name:
+                del sys.modules[name]

@@ -658,11 +658,11 @@ def _run_connected(fmus, instances, links, record, dt, steps, start_time, progre
             for connection in before[role]:
                 set_inputs(connection)
             getters[role](components[role], read_vrs[role], len(reads[role]), buffers[role])
+            if role in integer_getters:         # read with its Real outputs, from the same inputs
+                integer_getters[role](components[role], integer_vrs[role], len(integer_reads[role]),
+                                      integer_buffers[role])
         for connection in after:
             set_inputs(connection)
-        for role in integer_roles:
-            integer_getters[role](components[role], integer_vrs[role], len(integer_reads[role]),
-                                  integer_buffers[role])
         row = data[k]
         for j, (buffer, index) in enumerate(columns):
             row[j] = buffer[index]
@@ -739,7 +739,7 @@ def _run_actuated(fmus, instances, dt, steps, start_time, progress):
         set_c(cc, attitude_in, 1, e)
         get_c(cc, command_out, 1, tq)               # torque command (feed-through)
         set_t(tc, command_in, 1, tq)
-        get_t(tc, actuator_out, 1, act)             # thruster torque and firing (feed-through)
+        get_t(tc, actuator_out, 1, act)             # thruster torque (feed-through)
         get_firing(tc, firing_out, 1, firing)
         u[0], u[1] = act[0], f[0]
         set_p(pc, plant_in, 2, u)

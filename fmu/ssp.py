@@ -106,6 +106,10 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
     -------
     Path
     """
+    if spec.actuated or spec.slew:
+        raise ValueError("write_ssp writes the linear attitude hold (the controller's torque on the body, no "
+                         "slew): the SSP file has no connectors for the thruster chain or the attitude "
+                         "reference; run the actuated loop with fmu.master.cosimulate")
     path, fmu_folder = Path(path), Path(fmu_folder)
     sources = {role: fmu_folder / name for role, name in FMUS.items()}
     for role, source in sources.items():

@@ -7,16 +7,19 @@ with 2, 6 and 20 flexible modes (exact modal evaluation on a grid that holds
 every mode and anti-resonance), and the loop of a PD attitude controller
 designed for the rigid inertia, with all its crossovers and margins.
 
-That PD loop is fragile: the lightly damped antisymmetric modes lift |L|
-above 1 where the derivative filter has already given back the controller's
-phase lead, so the phase margin is set at a flexible crossover.  Beside it
+For ATS-D that PD loop is fragile: the lightly damped antisymmetric modes
+lift |L| above 1 where the derivative filter has already given back the
+controller's phase lead, so the phase margin is set at a flexible crossover
+(the scenario checks the PD loop against the targets first and says which
+it is).  Beside it
 the scenario presents a robust design, computed from the satellite by one
 rule (`ROBUST_RULE`): the same PD with a second-order roll-off at
 `ROLLOFF_FRACTION` x the first antisymmetric mode and notches at the first k
 antisymmetric modes, k the fewest (0 to `MAX_NOTCHES`) that meet the targets
 (`TARGETS`: phase margin >= 30 deg, every gain margin >= 6 dB, every
 antisymmetric mode gain-stabilized, |L| < -6 dB at its frequency, closed loop
-stable); the bandwidth is halved until some k does.  Both designs are
+stable), also with every natural frequency 10 % low or high; the bandwidth
+is stepped down by 1/sqrt(2) until some k does.  Both designs are
 printed side by side with their Bode (loop), |S| and |T|, Nichols and
 Nyquist plots, and the plant's poles and zeros, in the loop_plots/
 subfolder.
@@ -132,7 +135,8 @@ def design_robust(sat, modes, full, shifted, bandwidth, band):
     search, last = [], None
     for step in range(BANDWIDTH_STEPS + 1):
         w_c = bandwidth * 2**(-step / 2)
-        loop_band = (min(band[0], 0.1 * w_c), band[1])      # the rigid-body crossover stays inside the grid
+        # the rigid-body crossover stays inside the grid (analyze_loop also widens it where needed)
+        loop_band = (min(band[0], 0.1 * w_c), band[1])
         shifted_band = (loop_band[0], loop_band[1] * (1 + max(FREQUENCY_ERRORS)))
         for k in range(min(MAX_NOTCHES, anti_w.size) + 1):
             controller = robust_controller(sat, w_c, anti_w[0], anti_w[:k])
@@ -249,18 +253,20 @@ def parse_arguments(argv):
     parser.add_argument("--zeta", type=real(0, 1, low_open=True, high_open=True), default=1e-3,
                         help="modal damping ratio, in (0, 1): undamped resonances have no finite peak to "
                              "plot (default: %(default)s)")
-    parser.add_argument("--bandwidth", type=real(0, math.inf, low_open=True, unit="rad/s"), default=0.003,
-                        help="rigid-body closed-loop bandwidth of the PD controller (the fragile design; "
-                             "the robust design starts from it and lowers it until its targets are met), "
-                             "rad/s, inside the "
+    parser.add_argument("--bandwidth", type=real(0, math.inf, low_open=True, unit="rad/s"), default=None,
+                        help="rigid-body closed-loop bandwidth of the PD controller (the robust design starts "
+                             "from it and lowers it until its targets are met), rad/s, inside the "
                              f"analysed band, 0.1 x the first mode to 1.5 x mode {ORDERS[-1]} (for ATS-D "
-                             "0.000916 to 14.9 rad/s) (default: %(default)s)")
+                             "0.000916 to 14.9 rad/s) (default: 0.003 for ATS-D, a third of the first mode, "
+                             "to 3 digits, for another satellite)")
     parser.add_argument("--satellite", metavar="FILE.toml", type=satellite_file, help="satellite (default: ATS-D)")
     parser.add_argument("--show", action="store_true", help="open the figures when done")
     args = parser.parse_args(argv)
     args.sat = args.satellite if args.satellite is not None else Satellite.ats_d()
     args.modes = natural_modes(args.sat, ORDERS[-1])
     args.band = (0.1 * args.modes.omega_rad_s[0], 1.5 * args.modes.omega_rad_s[-1])
+    if args.bandwidth is None:
+        args.bandwidth = 0.003 if args.satellite is None else float(f"{args.modes.omega_rad_s[0] / 3:.3g}")
     low, high = (float(f"{edge:.3g}") for edge in args.band)      # the edges as the message shows them
     if not low <= args.bandwidth <= high:
         parser.error(f"argument --bandwidth: must be in [{low:g}, {high:g}] rad/s, the band analysed for "
@@ -284,7 +290,9 @@ def analyze(args, sat, modes, band, out):
     figures.append(path)
 
     controller = pd_controller(sat.total_inertia, args.bandwidth, 0.7)
+    # analyze_loop widens the band by whole decades until it holds every gain crossover
     analysis = analyze_loop(full, controller, "attitude", "torque", band=band)
+    pd_band = (float(analysis.omega[0]), float(analysis.omega[-1]))
     path = out / "loop_pd_attitude.png"
     plot_loop(path, analysis, f"{sat.name}: PD attitude loop, rigid bandwidth {args.bandwidth:g} rad/s, "
                               f"{ORDERS[-1]} modes")
@@ -307,17 +315,25 @@ def analyze(args, sat, modes, band, out):
           f"at {analysis.sensitivity_peak_omega:.4g} rad/s; closed loop "
           f"{'stable' if analysis.closed_loop_stable else 'UNSTABLE'} (eigenvalues)")
     numbers = antisymmetric_numbers(modes)
-    design = design_robust(sat, modes, full, shifted_plants(sat, args.zeta), args.bandwidth, band)
+    shifted_models = shifted_plants(sat, args.zeta)
+    # the PD loop judged by the same targets, nominal and with the frequency errors: fragile or not
+    pd_shifted_band = (pd_band[0], pd_band[1] * (1 + max(FREQUENCY_ERRORS)))
+    pd_meets = all(design_checks(analysis, numbers).values()) and all(
+        all(design_checks(analyze_loop(g, controller, "attitude", "torque", band=pd_shifted_band), numbers).values())
+        for g in shifted_models.values())
+    design = design_robust(sat, modes, full, shifted_models, args.bandwidth, band)
     robust_analysis, robust_band, robust_bandwidth = design["analysis"], design["band"], design["bandwidth"]
     notches, met, search = design["notches"], design["met"], design["search"]
     fragile_summary, robust_summary = design_summary(analysis, numbers), design_summary(robust_analysis, numbers)
-    reason = why_fragile(analysis, numbers, args.zeta)
+    reason = why_fragile(analysis, numbers, args.zeta) if not pd_meets else (
+        f"it is not: its phase margin of {analysis.phase_margin_deg:.3g} deg and every other target hold, also "
+        f"with the natural frequencies {min(FREQUENCY_ERRORS):+.0%} and {max(FREQUENCY_ERRORS):+.0%}")
     shifted = [{"frequency_error": error, **design_summary(a, numbers),
                 "met": all(design_checks(a, numbers).values())} for error, a in design["shifted"].items()]
     rolloff = ROLLOFF_FRACTION * modes.omega_rad_s[modes.family == "antisymmetric"][0]
-    label = (f"robust: PD {robust_bandwidth:.3g} rad/s + roll-off + {len(notches)} "
-             f"notch{'' if len(notches) == 1 else 'es'}")
-    print(f"Why the PD loop is fragile: {reason}")
+    label = (f"{'robust' if met else 'best tried, targets NOT met'}: PD {robust_bandwidth:.3g} rad/s + roll-off "
+             f"+ {len(notches)} notch{'' if len(notches) == 1 else 'es'}")
+    print(f"Is the PD loop fragile? {'No, ' if pd_meets else 'Yes. '}{reason}")
     print(f"Robust design, by the rule: {ROBUST_RULE}.")
     verdict = ("targets met" if met else "targets NOT met by any candidate: shown, the last one meeting them on "
                "the nominal plant (else the first tried); see search in results.json")
@@ -334,8 +350,9 @@ def analyze(args, sat, modes, band, out):
     (out / LOOP_PLOTS).mkdir()
     loop_figures = []
     for name, result, what in (("fragile", analysis, f"PD, bandwidth {args.bandwidth:g} rad/s"),
-                               ("robust", robust_analysis, label.removeprefix("robust: "))):
-        head = f"{sat.name}, {name} design ({what}), {ORDERS[-1]} modes, zeta = {args.zeta:g}"
+                               ("robust", robust_analysis, label)):
+        title = ("PD" if pd_meets else "fragile PD") if name == "fragile" else ("robust" if met else "candidate")
+        head = f"{sat.name}, {title} design ({what}), {ORDERS[-1]} modes, zeta = {args.zeta:g}"
         loop_figures += [
             plot_loop_margins(result, out / LOOP_PLOTS / f"{name}_loop.png", f"{head}: loop L = K P",
                               modes=numbers),
@@ -381,7 +398,8 @@ def analyze(args, sat, modes, band, out):
             "phase_crossovers": [vars(c) for c in robust_analysis.phase_crossovers],
             **robust_summary,
             "modal_margins": [vars(m) for m in robust_analysis.modal_margins],
-            "comparison": {"fragile": fragile_summary, "robust": robust_summary, "why_fragile": reason},
+            "comparison": {"fragile": fragile_summary, "robust": robust_summary, "why_fragile": reason,
+                           "pd_meets_targets": pd_meets},
             "frequency_error_checks": shifted,
             "search": search,
             "figures": loop_names,

@@ -13,7 +13,7 @@ minimization.  Closed-loop stability is decided from the eigenvalues of the
 closed-loop state matrix.
 """
 
-__all__ = ["LoopAnalysis", "analyze_loop", "Crossover", "ModalMargin"]
+__all__ = ["enclosing_decades", "LoopAnalysis", "analyze_loop", "Crossover", "ModalMargin"]
 
 from dataclasses import dataclass
 
@@ -193,7 +193,13 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     output, input : str
         The plant pair in the loop.
     omega : array_like, optional
-        Grid; default the plant's modal grid over `band`, densified.
+        Grid; default the plant's modal grid over `band`, densified, and
+        widened by whole decades beyond it where |L| is still near 1 at its
+        edges (`enclosing_decades`): a slow controller's rigid-body crossover
+        below the first mode, or a fast one's above the last, is never left
+        outside the grid.
+    band : (float, float), optional
+        rad/s; default a decade below the first flexible mode to a decade above the last.
 
     Returns
     -------
@@ -211,6 +217,7 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     i = check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
     data = _modal_data(pair)       # the pair's modal form, read once (the plant is checked above)
+    default_grid = omega is None
     if omega is None:
         base = _frequency_grid(data, band, points=4000)
         omega = check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])), limit=None)
@@ -224,9 +231,62 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
         w = np.atleast_1d(np.asarray(w, float))
         return pair_at(w) * controller_at(1j * w)
 
+    if default_grid:
+        omega = np.unique(np.concatenate([omega, enclosing_decades(loop_at, omega[0], omega[-1])]))
     poles = np.linalg.eigvals(_closed_loop_matrix(pair, controller))
     w_n = data[0]
     return _analysis(loop_at, omega, w_n[w_n > 0], bool(np.all(poles.real < 0)))
+
+
+#: |L| beyond which a band edge cannot have a gain crossover beyond it nearby: the loop's gain must
+#: change by this factor (20 dB) between the edge and any crossover outside
+_EDGE_GAIN = 10.0
+#: decades a band is widened at most, each way
+_MOST_DECADES = 12
+#: log-spaced points per decade of the widening
+_POINTS_PER_DECADE = 200
+
+
+def enclosing_decades(loop_at, low, high, upper_limit=None):
+    """The extra frequencies, below `low` and above `high`, that hold every gain crossover outside them.
+
+    The band is widened a decade at a time until |L| > 10 at its lower edge
+    and |L| < 1/10 at its upper edge (or `upper_limit`, or 12 decades, is
+    reached): outside the modes the loop's gain varies smoothly (the
+    rigid-body 1/(J w^2) below, the plant's and controller's roll-off above),
+    so a crossover there lies within the decades added.
+
+    Parameters
+    ----------
+    loop_at : callable
+        omega (rad/s, array) -> L(j omega) (complex array).
+    low, high : float
+        The band, rad/s.
+    upper_limit : float, optional
+        No frequency above it (the Nyquist frequency of a sampled loop).
+
+    Returns
+    -------
+    ndarray
+        Log-spaced frequencies (200 per decade) in the decades added; empty when none is needed.
+    """
+    lowest, highest = low, high
+    for _ in range(_MOST_DECADES):
+        if abs(loop_at(lowest)[0]) > _EDGE_GAIN:
+            break
+        lowest /= 10
+    for _ in range(_MOST_DECADES):
+        if abs(loop_at(highest)[0]) < 1 / _EDGE_GAIN or (upper_limit is not None and highest >= upper_limit):
+            break
+        highest *= 10
+    if upper_limit is not None:
+        highest = min(highest, upper_limit)
+    parts = []
+    if lowest < low:
+        parts.append(np.geomspace(lowest, low, int(_POINTS_PER_DECADE * np.log10(low / lowest)) + 2))
+    if highest > high:
+        parts.append(np.geomspace(high, highest, int(_POINTS_PER_DECADE * np.log10(highest / high)) + 2))
+    return np.concatenate(parts) if parts else np.empty(0)
 
 
 def _response_of(controller):

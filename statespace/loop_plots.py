@@ -98,14 +98,18 @@ def mode_labels(frequencies, numbers=None, tolerance=MODE_LABEL_TOLERANCE):
     return labels
 
 
-def _label_rows(positions, gap):
-    """Row (0, 1, 2) for each label at sorted `positions` (axis units): a label closer than `gap` to
-    the previous one in its row goes one row down, so neighbouring labels never overlap."""
+def _label_rows(positions, gap, most=3):
+    """Row (0 .. `most` - 1) for each label at sorted `positions` (axis units), or None.
+
+    A label closer than `gap` to the previous one in its row goes one row down; a label that finds
+    no free row in `most` rows gets None (it is left out rather than printed over another).
+    """
     rows, last = [], {}
     for x in positions:
-        row = next((r for r in range(3) if r not in last or x - last[r] >= gap), 0)
+        row = next((r for r in range(most) if r not in last or x - last[r] >= gap), None)
         rows.append(row)
-        last[row] = x
+        if row is not None:
+            last[row] = x
     return rows
 
 
@@ -344,6 +348,8 @@ def plot_loop(analysis, path, title=None, db=True, hz=False, modes=None):
             for n in members:
                 ax_mag.axvline(_x(margins[n], hz), color="0.8", lw=0.5, zorder=0)
                 ax_phase.axvline(_x(margins[n], hz), color="0.8", lw=0.5, zorder=0)
+            if row is None:        # no free row near it: its line stays, its label would cover another
+                continue
             ax_mag.annotate(text, (f, 0.0), xycoords=("data", "axes fraction"), xytext=(0, 3 + 8 * row),
                             textcoords="offset points", fontsize=6, ha="center", va="bottom", rotation=0,
                             gid="mode_label")

@@ -28,7 +28,7 @@ import numpy as np
 
 from .discretization import zoh_blocks
 from .frequency_response import anti_resonances, check_frequencies, check_signal
-from .loop_analysis import _analysis, _coupled_blocks
+from .loop_analysis import _analysis, _coupled_blocks, enclosing_decades
 from .plant import check_modal_plant, modal_parameters
 from .validation import count_at_least, positive_number
 
@@ -166,6 +166,7 @@ def analyze_sampled_loop(plant_system, controller, output="attitude", input="tor
                                  maximum=1000)
     o, i = check_signal(plant_system, "output", output), check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
+    default_grid = omega is None
     if omega is None:
         omega = sampled_frequency_grid(plant_system, dt, output, input, low=low)
     else:
@@ -180,6 +181,9 @@ def analyze_sampled_loop(plant_system, controller, output="attitude", input="tor
         z = np.exp(1j * w * dt)
         return (pair_at(w) * np.asarray(controller(z)).reshape(-1) * z**-delay_steps)
 
+    if default_grid:       # below the grid: a slow controller's rigid-body crossover (nothing lies above pi / T)
+        omega = np.unique(np.concatenate([omega, enclosing_decades(loop_at, omega[0], omega[-1],
+                                                                   upper_limit=np.pi / dt)]))
     w_n, zeta = modal_parameters(pair)
     aliased = _folded(w_n[w_n > 0] * np.sqrt(1 - zeta[w_n > 0]**2), dt)
     return _analysis(loop_at, omega, aliased, _sampled_stable(pair, controller, dt, delay_steps))

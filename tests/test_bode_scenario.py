@@ -124,7 +124,7 @@ def test_the_run_writes_every_owned_file_and_keeps_the_existing_keys(case):
                 "gain_margin_db", "phase_margin_deg", "delay_margin_s", "sensitivity_peak",
                 "sensitivity_peak_rad_s", "modal_margins", "closed_loop_stable", "figures"):
         assert key in results
-    assert "robust_design" in results and "Why the PD loop is fragile" in stdout
+    assert "robust_design" in results and "Is the PD loop fragile? Yes." in stdout
     assert results["satellite"]["units"] == sat.units
 
 
@@ -204,3 +204,16 @@ def test_python_control_agrees_at_the_robust_crossovers(case, rebuilt):
     np.testing.assert_allclose(-20 * np.log10(np.abs(values)), [c["margin"] for c in phase], atol=1e-5)
     assert robust["gain_margin_db"] == pytest.approx(min((c["margin"] for c in phase), key=abs))
     assert math.isfinite(robust["delay_margin_s"])
+
+
+def test_a_fast_pd_has_its_rigid_crossover_analysed_and_an_unmet_design_says_so(tmp_path):
+    """--bandwidth near the top of its range: the rigid-body crossover (1.3-1.6 x the bandwidth) lies
+    above the plotted band, and must still be found (it once read 'no crossover, infinite margins')."""
+    out = tmp_path / "fast"
+    result = run("--bandwidth", "14", "--out", out)
+    assert result.returncode == 0, result.stderr
+    data = json.loads((out / "results.json").read_text())
+    assert data["gain_crossovers"] and data["gain_crossovers"][-1]["omega_rad_s"] > 14
+    assert data["phase_margin_deg"] is not None
+    if not data["robust_design"]["met_targets"]:
+        assert "targets NOT met" in result.stdout and "robust:" not in result.stdout

@@ -634,7 +634,7 @@ def test_ssp_command_writes_the_loop_with_the_osp_step_and_one_parameter_set(fmu
     from fmu.ssp import OSP_NS, binding_parameter_set
     path = tmp_path / "loop.ssp"
     run = subprocess.run([sys.executable, "-m", "fmu", "ssp", "--fmus", str(fmu_dir), "--out", str(path),
-                          "--loop", "slew", "--modes", "6", "--stop-time", "50"],
+                          "--modes", "6", "--stop-time", "50"],
                          cwd=REPO, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == str(path) and not list(tmp_path.glob(".*partial"))
@@ -648,7 +648,7 @@ def test_ssp_command_writes_the_loop_with_the_osp_step_and_one_parameter_set(fmu
     assert float(experiment.get("stopTime")) == 50.0
     [osp] = [a for a in experiment.iter(f"{{{ssc_ns}}}Annotation") if a.get("type") == "com.opensimulationplatform"]
     step = osp.find(f"{{{OSP_NS}}}Algorithm/{{{OSP_NS}}}FixedStepAlgorithm")
-    spec = LoopSpec.ats_d_slew()
+    spec = LoopSpec.ats_d_hold()
     assert float(step.get("baseStepSize")) == spec.dt
     # libcosim matches the element names with their "osp:" prefix, so the prefix itself matters
     assert b"<osp:FixedStepAlgorithm" in zipfile.ZipFile(path).read("SystemStructure.ssd")
@@ -657,8 +657,11 @@ def test_ssp_command_writes_the_loop_with_the_osp_step_and_one_parameter_set(fmu
     assert names == {"flexsat_loop"}
     read_ssd(str(path))                                    # the SSD 1.0 schema
     bound = {p.name: p.value for p in binding_parameter_set(path).parameters}
-    assert bound["plant.n_modes"] == "6" and float(bound["thruster.max_torque"]) == pytest.approx(spec.max_torque)
+    assert bound["plant.n_modes"] == "6" and float(bound["thruster.peak"]) == pytest.approx(spec.peak)
     assert float(bound["controller.dt"]) == spec.dt
+    with pytest.raises(ValueError, match="writes the linear attitude hold"):
+        from fmu.ssp import write_ssp
+        write_ssp(tmp_path / "slew.ssp", fmu_dir, LoopSpec.ats_d_slew())
 
 
 @pytest.mark.parametrize("args, message", [
@@ -666,7 +669,7 @@ def test_ssp_command_writes_the_loop_with_the_osp_step_and_one_parameter_set(fmu
     (["--out", "no/such/folder/loop.ssp"], "does not exist"),
     (["--out", "x.ssp", "--fmus", "/nonexistent"], "lacks flexsat_"),
     (["--out", "x.ssp", "--zeta", "1.5"], "--zeta"),
-    (["--out", "x.ssp", "--loop", "spin"], "argument --loop"),
+    (["--out", "x.ssp", "--loop", "slew"], "unrecognized arguments: --loop"),
     (["--out", "x.ssp", "--satellite", "examples/four_booms_3d.toml"], "is a general satellite"),
     (["--out", "x.ssp", "--stop-time", "-1"], "argument --stop-time"),
 ])

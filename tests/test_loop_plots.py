@@ -156,9 +156,14 @@ def test_critical_crossover_in_hz(tmp_path, analysis, captured):
 
 
 def test_no_gain_crossover_no_critical_one(plant20, sat, modes):
-    """A loop gain far below 1 everywhere: no gain crossover, an infinite phase margin."""
+    """A loop gain far below 1 on the grid given: no gain crossover, an infinite phase margin.
+
+    (The loop does cross at 1e-6 rad/s, where 1e-12 / w^2 = 1; an explicit grid is analysed as given,
+    while the default grid would be widened down to it.)
+    """
     tiny = control.tf([1e-12 * sat.total_inertia], [1], inputs=["attitude"], outputs=["torque"])
-    result = analyze_loop(plant20, tiny, band=(modes.omega_rad_s[0], modes.omega_rad_s[-1]))
+    grid = np.geomspace(modes.omega_rad_s[0], modes.omega_rad_s[-1], 4000)
+    result = analyze_loop(plant20, tiny, omega=grid)
     assert result.gain_crossovers == () and math.isinf(result.phase_margin_deg)
     assert critical_crossover(result) is None
 
@@ -287,3 +292,8 @@ def test_closed_loop_poles_are_the_eigenvalues(plant20, controller):
     eigenvalues = np.linalg.eigvals(np.asarray(closed.A, float))
     upper = np.sort_complex(eigenvalues[eigenvalues.imag >= 0])
     np.testing.assert_allclose(np.sort_complex(poles), upper, rtol=1e-12, atol=1e-14)
+
+
+def test_label_rows_leave_a_label_out_rather_than_overlap():
+    from statespace.loop_plots import _label_rows
+    assert _label_rows([0.0, 0.01, 0.02, 0.03, 1.0], gap=0.1) == [0, 1, 2, None, 0]

@@ -353,8 +353,11 @@ def test_concurrent_native_builds_into_one_folder_do_not_collide(tmp_path):
         p.stderr.close()
     for status, stdout, stderr in results:
         assert status == 0, stderr
-        assert stdout.strip() == str(out / "flexsat_native_plant.fmu")
-    assert sorted(p.name for p in out.iterdir()) == ["flexsat_native_plant.fmu"], "partial files left"
+        # the native plant, controller and thruster FMUs, one path each
+        assert stdout.strip().splitlines() == [str(out / f"flexsat_native_{role}.fmu")
+                                               for role in ("plant", "controller", "thruster")]
+    assert sorted(p.name for p in out.iterdir()) == [f"flexsat_native_{role}.fmu" for role in
+                                                     ("controller", "plant", "thruster")], "partial files left"
     path = out / "flexsat_native_plant.fmu"
     assert validate_fmu(str(path)) == []
     start = {v.name: v.start for v in read_model_description(str(path)).modelVariables}

@@ -113,3 +113,25 @@ def test_a_mode_above_nyquist_folds_into_the_band(ats_d_plant):
 def test_bad_input_is_a_named_error(ats_d_plant, call, message):
     with pytest.raises(ValueError, match=message):
         call(ats_d_plant)
+
+
+def test_the_default_grid_is_widened_to_hold_a_slow_or_fast_controllers_crossover():
+    """Below the first mode (a slow PD) and above the last (a fast one, whose crossover the hub's own
+    inertia sets): each crossover found where 1 = |K(jw)| / (J w^2), J the total inertia below the
+    modes and the hub's above them (the body alone moves at high frequency), to 1e-3."""
+    from scipy.optimize import brentq
+    from controllers.attitude import discrete_controller, pd_controller
+    from statespace import Satellite, analyze_loop, analyze_sampled_loop, plant
+    sat = Satellite.ats_d()
+    g = plant(sat, 6, 1e-3)
+    for bandwidth, inertia in ((1e-4, sat.total_inertia), (14.0, None)):
+        k = pd_controller(sat.total_inertia, bandwidth)
+        analysis = analyze_loop(g, k)
+        w_c = analysis.gain_crossovers[0 if inertia else -1].omega_rad_s
+        if inertia is None:
+            # above every mode torque -> attitude is 1 / (J_hf s^2), J_hf from the plant's own residues
+            inertia = 1 / float(np.sum(np.asarray(g.C)[0, 0::2] * np.asarray(g.B)[1::2, 0]))
+        gain = lambda w: abs(complex(np.asarray(k(1j * w)).ravel()[0])) / (inertia * w**2) - 1
+        assert w_c == pytest.approx(brentq(gain, w_c / 3, w_c * 3), rel=1e-3)
+    sampled = analyze_sampled_loop(g, discrete_controller(pd_controller(sat.total_inertia, 1e-4), 0.5))
+    assert sampled.gain_crossovers and sampled.gain_crossovers[0].omega_rad_s < 1e-3
