@@ -46,6 +46,7 @@ at its own period, ``design.model_modes`` modes summed):
 
 __all__ = ["EVALUATIONS", "Evaluation", "evaluate_samples", "check_evaluation"]
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -209,9 +210,20 @@ def _paper_margins(campaign, case, modes, plant, pd_controller):
         raise modes
     d = case.design
     g = plant(case.satellite, modes[:d.modes], d.zeta)
-    controller = pd_controller(_nominal_inertia(campaign, d), d.controller_bandwidth_rad_s, d.controller_damping,
-                               d.controller_derivative_filter)
+    controller = _designed(pd_controller, _nominal_inertia(campaign, d), d)
     return _loop_figures(_analyze(g, controller, d, "attitude", "torque"))
+
+
+@functools.lru_cache(maxsize=64)
+def _designed_cached(pd_controller, inertia, bandwidth, damping, derivative_filter):
+    return pd_controller(inertia, bandwidth, damping, derivative_filter)
+
+
+def _designed(pd_controller, inertia, design):
+    """The design's PD controller, built once per distinct set of gains (a transfer function's
+    arithmetic costs more than the loop analysis it feeds)."""
+    return _designed_cached(pd_controller, float(inertia), design.controller_bandwidth_rad_s,
+                            design.controller_damping, design.controller_derivative_filter)
 
 
 def _general_margins(case, nominal_inertias, plant, pd_controller, axis_inertias):
@@ -221,8 +233,7 @@ def _general_margins(case, nominal_inertias, plant, pd_controller, axis_inertias
     per_axis = {}
     for axis in axes:
         k = "xyz".index(axis)
-        controller = pd_controller(nominal_inertias[k], d.controller_bandwidth_rad_s, d.controller_damping,
-                                   d.controller_derivative_filter)
+        controller = _designed(pd_controller, nominal_inertias[k], d)
         per_axis[axis] = _loop_figures(_analyze(g, controller, d, f"attitude_{axis}", f"torque_{axis}"))
     return _worst_over_axes(per_axis)
 
