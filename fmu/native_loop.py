@@ -71,6 +71,8 @@ HERE = Path(__file__).resolve().parent
 CONTROLLER_IDENTIFIER = "flexsat_native_controller"
 THRUSTER_IDENTIFIER = "flexsat_native_thruster"
 HOST_LOOP_SOURCE = HERE / "native" / "host_loop.c"
+#: the FMI 2.0 layer both models include (instance, logging, checks; the FMI functions), shipped beside them
+SHARED_HEADERS = (HERE / "native" / "flexsat_native_cs.h", HERE / "native" / "flexsat_native_cs_api.h")
 #: role -> file name written by `build_native_loop`
 NATIVE_FMUS = {"plant": f"{native.MODEL_IDENTIFIER}.fmu", "controller": f"{CONTROLLER_IDENTIFIER}.fmu",
                "thruster": f"{THRUSTER_IDENTIFIER}.fmu"}
@@ -295,10 +297,11 @@ def _flags():
 
 def fingerprint(header, description, source):
     """The GUID: a UUID (version 8) from the sha256 of the generated header and the model description (each
-    with `fmu.native.GUID_PLACEHOLDER` for the GUID), the C source, the FMI headers and the compiler flags."""
+    with `fmu.native.GUID_PLACEHOLDER` for the GUID), the C source, the shared FMI layer (`SHARED_HEADERS`),
+    the FMI headers and the compiler flags."""
     digest = hashlib.sha256()
-    parts = [header.encode("ascii"), description, source, *(native.fmi_header(h) for h in native.FMI_HEADERS),
-             " ".join(_flags()).encode()]
+    parts = [header.encode("ascii"), description, source, *(path.read_bytes() for path in SHARED_HEADERS),
+             *(native.fmi_header(h) for h in native.FMI_HEADERS), " ".join(_flags()).encode()]
     for part in parts:
         digest.update(len(part).to_bytes(8, "little") + part)
     value = int.from_bytes(digest.digest()[:16], "big")
@@ -343,6 +346,8 @@ def _build(model_identifier, out_dir, compiler, labels):
                 sources = root / "sources"
                 sources.mkdir()
                 (sources / source_path.name).write_bytes(source)
+                for path in SHARED_HEADERS:
+                    (sources / path.name).write_bytes(path.read_bytes())
                 (sources / f"{model_identifier}_data.h").write_text(header, encoding="ascii")
                 for name in native.FMI_HEADERS:
                     (sources / name).write_bytes(native.fmi_header(name))

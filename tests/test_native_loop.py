@@ -164,6 +164,7 @@ def test_variables_are_those_of_the_pythonfmu_twin(native, twins, role):
         names = set(archive.namelist())
     identifier = md.coSimulation.modelIdentifier
     assert {f"sources/{identifier}.c", f"sources/{identifier}_data.h", "sources/fmi2Functions.h",
+            "sources/flexsat_native_cs.h", "sources/flexsat_native_cs_api.h",       # the shared FMI layer
             f"binaries/linux64/{identifier}.so"} <= names
     with zipfile.ZipFile(native[role].path) as archive:
         listed = re.findall(r'<File name="([^"]+)"', archive.read("modelDescription.xml").decode())
