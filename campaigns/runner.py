@@ -27,15 +27,19 @@ _WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THR
 
 
 def default_samples_per_task(evaluation, total, workers):
-    """Samples per task: a few tasks per worker, each long enough that Dask's overhead stays small.
+    """Samples per task: enough that Dask's overhead stays small, few enough to keep every worker busy.
 
-    Dask costs about a millisecond per task (benchmarks/campaign.py measures it); a margins sample
-    costs about 30 ms, a buckling one about 30 ms, a closed-loop one (20,000 steps) about 50 ms in a
-    batch.  At least 20 samples per task keeps the overhead near 1 %; at least 4 tasks per worker
-    keeps the workers busy to the end and lets a lost worker's share be redone quickly.
+    Dask costs about 3 ms per task (benchmarks/campaign.py measures it); a margins or buckling sample
+    about 7 ms: 20 to 100 samples per task keep the overhead under 2 % and leave the last task short
+    (a worker idles at most one task's time at the end; measured on 4000 margins samples, 2 workers:
+    500 a task 150 samples/s, 100 a task 176).  A closed-loop task steps its samples together, and
+    its cost per step hardly grows with their number: there the tasks are as large as the workers
+    allow (a few per worker, at most 500 samples).
     """
-    smallest = 20 if evaluation != "closed_loop" else 50
-    return max(1, min(500, max(smallest, math.ceil(total / (4 * max(workers, 1))))))
+    workers = max(workers, 1)
+    if evaluation == "closed_loop":
+        return max(1, min(500, math.ceil(total / (2 * workers))))
+    return max(1, min(100, max(20, math.ceil(total / (8 * workers)))))
 
 
 @contextlib.contextmanager

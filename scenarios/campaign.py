@@ -64,7 +64,8 @@ def parse_arguments(argv):
     where.add_argument("--scheduler", type=_scheduler, default=None,
                        help="address of an existing Dask scheduler (tcp://host:8786) to run on instead")
     parser.add_argument("--samples-per-task", type=count(1, 100_000), default=None,
-                        help="samples per Dask task (default: a few tasks per worker, at least 20 samples each)")
+                        help="samples per Dask task (default: margins and buckling 20 to 100; closed loop as large as "
+                             "the workers allow, at most 500: its samples are stepped together)")
     parser.add_argument("--out", type=output_folder, default="out/campaign", help=OUTPUT_HELP)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser.parse_args(argv)
