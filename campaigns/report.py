@@ -78,6 +78,7 @@ def summarize(campaign, frame):
 
 def worst_cases(campaign, frame, count=10):
     """The `count` samples with the worst primary figure (failed samples first), as a list of dicts."""
+    import pandas as pd
     evaluation = EVALUATIONS[campaign.evaluation]
     badness = evaluation.badness(frame[evaluation.primary].astype(float).to_numpy())
     failed = ~frame["passed"].to_numpy()
@@ -94,7 +95,7 @@ def worst_cases(campaign, frame, count=10):
                 value = value.item()
             if isinstance(value, float) and not math.isfinite(value):
                 value = None if math.isnan(value) else ("inf" if value > 0 else "-inf")
-            row[column] = None if value is None or value is getattr(__import__("pandas"), "NA") else value
+            row[column] = None if value is pd.NA else value
         rows.append(row)
     return rows
 
