@@ -226,8 +226,8 @@ def _campaign_from_document(document, satellite, evaluation, samples):
             if name in DESIGN_QUANTITIES:
                 value = getattr(design, DESIGN_QUANTITIES[name])
                 nominal = math.nan if value is None else float(value)
-                if name == "controller.inertia" and value is None:
-                    nominal = _nominal_inertia(satellite)
+                if name == "controller.inertia":
+                    nominal = design.controller_inertia_for(satellite)
                 if name == "disturbance.peak_force" and value is None:
                     nominal = design.peak_force_for(satellite)
             else:
@@ -238,10 +238,3 @@ def _campaign_from_document(document, satellite, evaluation, samples):
     return Campaign(satellite, tuple(dispersions), evaluation, design,
                     _requirements(document.get("requirements", {})),
                     head.get("samples", 100) if samples is None else samples, head.get("seed", 0))
-
-
-def _nominal_inertia(satellite):
-    from statespace import Satellite
-    if isinstance(satellite, Satellite):
-        return float(satellite.total_inertia)
-    return math.nan      # a general satellite's design inertia is per axis; a factor is not defined here

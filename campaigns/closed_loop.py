@@ -38,7 +38,7 @@ def _first_antisymmetric_period(modes):
 
 def closed_loop_figures(campaign, cases):
     """{sample: figures or {"error": ...}} for a block of cases, flown in one batch."""
-    from .evaluations import _modes, _nominal_inertia
+    from .evaluations import _modes
     nominal = campaign.design
     solved = _modes([c.satellite for c in cases], max(c.design.modes for c in cases))
     rows, flown = {}, []
@@ -55,7 +55,7 @@ def closed_loop_figures(campaign, cases):
     for case, modes in flown:
         d = case.design
         plants.append(plant(case.satellite, modes, d.zeta))
-        gains = (_nominal_inertia(campaign, d), d.controller_bandwidth_rad_s, d.controller_damping,
+        gains = (d.controller_inertia_for(campaign.satellite), d.controller_bandwidth_rad_s, d.controller_damping,
                  d.controller_derivative_filter)
         if gains not in designed:
             designed[gains] = discrete_controller(pd_controller(*gains), dt)
@@ -120,5 +120,4 @@ def _figures(case, campaign, time, result, k):
 
 
 def _kp(campaign, design):
-    from .evaluations import _nominal_inertia
-    return _nominal_inertia(campaign, design) * design.controller_bandwidth_rad_s**2
+    return design.controller_inertia_for(campaign.satellite) * design.controller_bandwidth_rad_s**2

@@ -198,6 +198,13 @@ class Design:
             raise ValueError(f"[design]: unknown keys {unknown}; accepted: {sorted(names)}")
         return cls(**table)
 
+    def controller_inertia_for(self, satellite):
+        """The rigid inertia the controller is designed on: `controller_inertia`, else the paper
+        satellite's total inertia (a general satellite's is per axis: NaN here)."""
+        if self.controller_inertia is not None:
+            return float(self.controller_inertia)
+        return float(satellite.total_inertia) if isinstance(satellite, Satellite) else math.nan
+
     def peak_force_for(self, satellite):
         """The microthruster's peak force in the satellite's force unit."""
         if self.peak_force is not None:

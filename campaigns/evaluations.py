@@ -162,10 +162,6 @@ def _modes(satellites, count):
     return batch_natural_modes(satellites, count, errors="return")
 
 
-def _nominal_inertia(campaign, design):
-    return campaign.satellite.total_inertia if design.controller_inertia is None else design.controller_inertia
-
-
 def _loop_figures(analysis):
     return {"phase_margin_deg": analysis.phase_margin_deg, "gain_margin_db": analysis.gain_margin_db,
             "delay_margin_s": analysis.delay_margin_s, "sensitivity_peak": analysis.sensitivity_peak,
@@ -174,44 +170,98 @@ def _loop_figures(analysis):
             "closed_loop_stable": bool(analysis.closed_loop_stable)}
 
 
-def _analyze(g, controller, design, output, input):
-    """The loop's analysis (on the plant's modal grid, widened to hold the rigid-body crossover)."""
+def _analyzed(loops):
+    """The analysis of each loop, or the exception it raised, in order.
+
+    `loops`: (plant, controller, design, output, input) tuples.  Continuous
+    loops of one controller and pair are analysed together
+    (`statespace.batch_loop_analysis`: the same figures as `analyze_loop`,
+    about twice as fast); sampled loops one by one
+    (`statespace.analyze_sampled_loop`).  The grid widens to hold the
+    rigid-body crossover.
+    """
     from controllers.attitude import discrete_controller
-    from statespace import analyze_loop, analyze_sampled_loop
-    if design.dt_s is None:
-        analysis = analyze_loop(g, controller, output, input)
-    else:
-        analysis = analyze_sampled_loop(g, discrete_controller(controller, design.dt_s), output, input,
-                                        delay_steps=design.delay_steps)
-    if not analysis.gain_crossovers:
-        raise ValueError(f"the loop {output}/{input} has no gain crossover: the design does not control this "
-                         f"sample (its margins would read infinite)")
-    return analysis
+    from statespace import analyze_sampled_loop
+    from statespace.batch_loop_analysis import batch_analyze_loop
+    results = [None] * len(loops)
+    batches = {}
+    for n, (g, controller, design, output, input) in enumerate(loops):
+        if design.dt_s is None:
+            batches.setdefault((id(controller), output, input), []).append(n)
+            continue
+        try:
+            results[n] = analyze_sampled_loop(g, discrete_controller(controller, design.dt_s), output, input,
+                                              delay_steps=design.delay_steps)
+        except Exception as error:      # noqa: BLE001 - that sample's result
+            results[n] = error
+    for (_, output, input), members in batches.items():
+        controller = loops[members[0]][1]
+        try:
+            analyses = batch_analyze_loop([loops[n][0] for n in members], controller, output, input)
+        except Exception:               # noqa: BLE001 - one sample's failure: find which, alone
+            analyses = []
+            for n in members:
+                try:
+                    analyses.append(batch_analyze_loop([loops[n][0]], controller, output, input)[0])
+                except Exception as error:      # noqa: BLE001
+                    analyses.append(error)
+        for n, analysis in zip(members, analyses):
+            results[n] = analysis
+    for n, analysis in enumerate(results):
+        if not isinstance(analysis, Exception) and not analysis.gain_crossovers:
+            output, input = loops[n][3], loops[n][4]
+            results[n] = ValueError(f"the loop {output}/{input} has no gain crossover: the design does not "
+                                    f"control this sample (its margins would read infinite)")
+    return results
 
 
 def _margins(campaign, cases):
     from controllers.attitude import pd_controller
     from statespace import plant
-    rows = {}
+    rows, loops, owners = {}, [], []        # owners: (case, axis) of each loop
     if isinstance(campaign.satellite, Satellite):
         solved = _modes([c.satellite for c in cases], max(c.design.modes for c in cases))
         for case, modes in zip(cases, solved):
-            rows[case.index] = _guarded(lambda: _paper_margins(campaign, case, modes, plant, pd_controller))
-        return rows
-    from statespace.general_plant import axis_inertias
-    nominal = axis_inertias(campaign.satellite)
-    for case in cases:
-        rows[case.index] = _guarded(lambda: _general_margins(case, nominal, plant, pd_controller, axis_inertias))
+            try:
+                if isinstance(modes, Exception):
+                    raise modes
+                d = case.design
+                g = plant(case.satellite, modes[:d.modes], d.zeta)
+                controller = _designed(pd_controller, d.controller_inertia_for(campaign.satellite), d)
+            except Exception as error:      # noqa: BLE001 - that sample's result
+                rows[case.index] = _error_row(error)
+                continue
+            loops.append((g, controller, d, "attitude", "torque"))
+            owners.append((case, None))
+    else:
+        from statespace.general_plant import axis_inertias
+        nominal = axis_inertias(campaign.satellite)
+        for case in cases:
+            d = case.design
+            try:
+                g = plant(case.satellite, d.modes, d.zeta)
+                controllers = {axis: _designed(pd_controller, nominal["xyz".index(axis)], d)
+                               for axis in ("xyz" if d.axis == "all" else d.axis)}
+            except Exception as error:      # noqa: BLE001
+                rows[case.index] = _error_row(error)
+                continue
+            for axis, controller in controllers.items():
+                loops.append((g, controller, d, f"attitude_{axis}", f"torque_{axis}"))
+                owners.append((case, axis))
+    per_axis = {}
+    for (case, axis), analysis in zip(owners, _analyzed(loops)):
+        if case.index in rows:
+            continue                        # an axis of this sample failed already
+        if isinstance(analysis, Exception):
+            rows[case.index] = _error_row(analysis)
+            per_axis.pop(case.index, None)
+        elif axis is None:
+            rows[case.index] = _loop_figures(analysis)
+        else:
+            per_axis.setdefault(case.index, {})[axis] = _loop_figures(analysis)
+    for index, figures in per_axis.items():
+        rows[index] = _worst_over_axes(figures)
     return rows
-
-
-def _paper_margins(campaign, case, modes, plant, pd_controller):
-    if isinstance(modes, Exception):
-        raise modes
-    d = case.design
-    g = plant(case.satellite, modes[:d.modes], d.zeta)
-    controller = _designed(pd_controller, _nominal_inertia(campaign, d), d)
-    return _loop_figures(_analyze(g, controller, d, "attitude", "torque"))
 
 
 @functools.lru_cache(maxsize=64)
@@ -224,18 +274,6 @@ def _designed(pd_controller, inertia, design):
     arithmetic costs more than the loop analysis it feeds)."""
     return _designed_cached(pd_controller, float(inertia), design.controller_bandwidth_rad_s,
                             design.controller_damping, design.controller_derivative_filter)
-
-
-def _general_margins(case, nominal_inertias, plant, pd_controller, axis_inertias):
-    d = case.design
-    g = plant(case.satellite, d.modes, d.zeta)
-    axes = "xyz" if d.axis == "all" else d.axis
-    per_axis = {}
-    for axis in axes:
-        k = "xyz".index(axis)
-        controller = _designed(pd_controller, nominal_inertias[k], d)
-        per_axis[axis] = _loop_figures(_analyze(g, controller, d, f"attitude_{axis}", f"torque_{axis}"))
-    return _worst_over_axes(per_axis)
 
 
 #: how the worst of several axes is taken, figure by figure
@@ -288,7 +326,11 @@ def _guarded(compute):
     try:
         return compute()
     except Exception as error:      # noqa: BLE001 - any failure of one sample is that sample's result
-        return {"error": f"{type(error).__name__}: {error}"}
+        return _error_row(error)
+
+
+def _error_row(error):
+    return {"error": f"{type(error).__name__}: {error}"}
 
 
 _RUNNERS = {"margins": _margins, "buckling": _buckling}
@@ -321,7 +363,7 @@ def evaluate_samples(campaign, indices, names, values, noise_seeds):
     if cases:
         try:
             figures = _runner(campaign.evaluation)(campaign, cases)
-        except Exception as error:      # noqa: BLE001 - a failure of the block: judge each sample alone
+        except Exception:      # noqa: BLE001 - a failure of the block: judge each sample alone
             figures = {}
             for case in cases:
                 try:

@@ -17,8 +17,6 @@ import contextlib
 import math
 import os
 
-import numpy as np
-
 from .evaluations import EVALUATIONS, evaluate_samples
 
 #: BLAS threads per worker process: the workers are the parallelism, and threaded BLAS on

@@ -116,7 +116,7 @@ _BRENT_RTOL = 4 * np.finfo(float).eps
 _BRENT_MAXITER = 100
 
 
-def brentq_all(f, a, b, fa, fb, xtol, rtol=_BRENT_RTOL, maxiter=_BRENT_MAXITER):
+def brentq_all(f, a, b, fa, fb, xtol, rtol=_BRENT_RTOL, maxiter=_BRENT_MAXITER, indexed=False):
     """Brent's root finder on many brackets at once: scipy.optimize.brentq, step for step.
 
     A loop with many crossovers (or a plant with many anti-resonances) has
@@ -141,6 +141,10 @@ def brentq_all(f, a, b, fa, fb, xtol, rtol=_BRENT_RTOL, maxiter=_BRENT_MAXITER):
     rtol : float
     maxiter : int
         As brentq's.
+    indexed : bool
+        Call ``f(x, which)`` instead, `which` (int array, shape like x) the
+        index of the bracket each abscissa belongs to: the brackets of many
+        functions (one per sample of a batch) searched together.
 
     Returns
     -------
@@ -160,7 +164,7 @@ def brentq_all(f, a, b, fa, fb, xtol, rtol=_BRENT_RTOL, maxiter=_BRENT_MAXITER):
     _check_brent_values(b, fb)
 
     def values(x, which):
-        fx = np.asarray(f(x), float)
+        fx = np.asarray(f(x, which) if indexed else f(x), float)
         _check_brent_values(x, fx)
         return fx
 
@@ -302,15 +306,7 @@ def anti_resonances(system, output, input, band=None):
 
 def _anti_resonances(data, o, i, band=None):
     """`anti_resonances` of pair (o, i) of the checked plant whose `_modal_data` is `data`."""
-    w_n, _, c_pos, c_vel, b, d = data
-    residues = (c_pos[o] + c_vel[o]) * b[:, i]      # rate outputs: zeros where the position's are
-    scale = np.abs(residues).max() if residues.size else 0.0
-    keep = (np.abs(residues) > 1e-12 * scale) & (w_n > 0)
-    poles, r = w_n[keep], residues[keep]
-    rigid = np.sum(((np.abs(residues) > 1e-12 * scale) & (w_n == 0)).astype(float) * residues)
-    order = np.argsort(poles)
-    poles, r = poles[order], r[order]
-    direct = d[o, i] if not np.any(c_vel[o]) else 0.0
+    poles, r, rigid, direct = _undamped_terms(data, o, i)
     squared = poles**2
 
     def undamped(w):
@@ -318,18 +314,12 @@ def _anti_resonances(data, o, i, band=None):
         # anti-resonance may differ in its last bit from a scalar search's, which squares by pow)
         w = np.asarray(w, float)
         out = np.empty(w.size)
-        rows = max(1, _CHUNK_VALUES // max(poles.size, 1))
+        rows = max(1, _CHUNK_VALUES // max(squared.size, 1))
         for start in range(0, w.size, rows):
-            part = w[start:start + rows]
-            out[start:start + rows] = direct - rigid / part**2 + np.sum(r / (squared - part[:, None]**2), axis=1)
+            out[start:start + rows] = _undamped_sum(w[start:start + rows], squared, r, rigid, direct)
         return out
 
-    edges = np.concatenate([[poles[0] * 1e-3] if rigid else [], poles]) if poles.size else np.zeros(0)
-    lo, hi = edges[:-1], edges[1:]
-    apart = hi - lo > 1e-12 * hi
-    lo, hi = lo[apart], hi[apart]
-    # each interval between poles, a hair inside them, holds at most one zero
-    a, bb = lo * (1 + 1e-12), hi * (1 - 1e-12)
+    a, bb, hi = _pole_brackets(poles, rigid)
     fa, fb = undamped(a), undamped(bb)
     signed = np.sign(fa) != np.sign(fb)
     zeros = brentq_all(undamped, a[signed], bb[signed], fa[signed], fb[signed], xtol=1e-15 * hi[signed],
@@ -337,6 +327,40 @@ def _anti_resonances(data, o, i, band=None):
     if band is not None:
         zeros = zeros[(zeros >= band[0]) & (zeros <= band[1])]
     return zeros
+
+
+def _undamped_terms(data, o, i):
+    """The undamped response of pair (o, i): D + sum_j r_j / (w_j^2 - w^2) - rigid / w^2.
+
+    Returns (w_j in increasing order, r_j, rigid, D); only the poles the
+    pair drives and sees (|r_j| above 1e-12 of the largest).
+    """
+    w_n, _, c_pos, c_vel, b, d = data
+    residues = (c_pos[o] + c_vel[o]) * b[:, i]      # rate outputs: zeros where the position's are
+    scale = np.abs(residues).max() if residues.size else 0.0
+    keep = (np.abs(residues) > 1e-12 * scale) & (w_n > 0)
+    poles, r = w_n[keep], residues[keep]
+    rigid = np.sum(((np.abs(residues) > 1e-12 * scale) & (w_n == 0)).astype(float) * residues)
+    order = np.argsort(poles)
+    direct = d[o, i] if not np.any(c_vel[o]) else 0.0
+    return poles[order], r[order], rigid, direct
+
+
+def _undamped_sum(w, squared, r, rigid, direct):
+    """The undamped response at frequencies `w` (n,): `squared` and `r` of shape (P,) or (n, P)
+    (one row per frequency: a batch of plants), `rigid` and `direct` scalars or (n,)."""
+    return direct - rigid / w**2 + np.sum(r / (squared - w[:, None]**2), axis=1)
+
+
+def _pole_brackets(poles, rigid):
+    """The brackets between consecutive `poles` (increasing; from 1e-3 of the first, with a rigid
+    term), a hair inside them, each holding at most one anti-resonance: (low ends, high ends, upper
+    poles)."""
+    edges = np.concatenate([[poles[0] * 1e-3] if rigid else [], poles]) if poles.size else np.zeros(0)
+    lo, hi = edges[:-1], edges[1:]
+    apart = hi - lo > 1e-12 * hi
+    lo, hi = lo[apart], hi[apart]
+    return lo * (1 + 1e-12), hi * (1 - 1e-12), hi
 
 
 def frequency_grid(system, band=None, points=1000):
@@ -358,8 +382,11 @@ def frequency_grid(system, band=None, points=1000):
     return _frequency_grid(_modal_data(system), band, points)
 
 
-def _frequency_grid(data, band, points):
-    """`frequency_grid` of the checked plant whose `_modal_data` is `data` (`points` checked)."""
+def _frequency_grid(data, band, points, anti=None):
+    """`frequency_grid` of the checked plant whose `_modal_data` is `data` (`points` checked).
+
+    `anti`: the anti-resonances of a SISO plant, when already found (a batch finds them together).
+    """
     w_n, zeta, *_, d = data
     flexible = w_n[w_n > 0]
     if band is None:
@@ -367,9 +394,12 @@ def _frequency_grid(data, band, points):
     lo, hi = check_band(band)
     special = [flexible, flexible * (1 - zeta[w_n > 0]), flexible * (1 + zeta[w_n > 0])]
     outputs, inputs = d.shape
-    for o in range(outputs):
-        for i in range(inputs):
-            special.append(_anti_resonances(data, o, i))
+    if anti is not None:
+        special.append(anti)
+    else:
+        for o in range(outputs):
+            for i in range(inputs):
+                special.append(_anti_resonances(data, o, i))
     grid = np.concatenate([np.geomspace(lo, hi, points)] + special)
     grid = np.unique(grid[(grid >= lo) & (grid <= hi)])
     return grid

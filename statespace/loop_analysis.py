@@ -164,9 +164,19 @@ def _closed_loop_matrix(pair, controller):
     states first), written out for SISO systems without building the
     intermediate systems.
     """
-    a_p, b_p, c_p, d_p = _coupled_matrices(pair)
-    k = control.ss(controller)       # the realization python-control's series connection uses
-    a_k, b_k, c_k, d_k = (np.asarray(m, float) for m in (k.A, k.B, k.C, k.D))
+    return _closed_loop_of(_coupled_matrices(pair), _realization(controller))
+
+
+def _realization(controller):
+    """(A, B, C, D) of the controller as python-control's series connection realizes it."""
+    k = control.ss(controller)
+    return tuple(np.asarray(m, float) for m in (k.A, k.B, k.C, k.D))
+
+
+def _closed_loop_of(plant_matrices, controller_matrices):
+    """`_closed_loop_matrix` from the pair's `_coupled_matrices` and the controller's `_realization`."""
+    a_p, b_p, c_p, d_p = plant_matrices
+    a_k, b_k, c_k, d_k = controller_matrices
     # series P K: x = (x_K, x_P), u_P = y_K
     a = np.block([[a_k, np.zeros((a_k.shape[0], a_p.shape[1]))], [b_p @ c_k, a_p]])
     b = np.concatenate((b_k, b_p @ d_k), axis=0)
@@ -281,6 +291,11 @@ def enclosing_decades(loop_at, low, high, upper_limit=None):
         highest *= 10
     if upper_limit is not None:
         highest = min(highest, upper_limit)
+    return _decades_between(low, high, lowest, highest)
+
+
+def _decades_between(low, high, lowest, highest):
+    """`enclosing_decades`' frequencies once the band [low, high] is widened to [lowest, highest]."""
     parts = []
     if lowest < low:
         parts.append(np.geomspace(lowest, low, int(_POINTS_PER_DECADE * np.log10(low / lowest)) + 2))
@@ -301,10 +316,11 @@ def _response_of(controller):
     numerator, denominator = controller.num_array[0, 0], controller.den_array[0, 0]
 
     def horner(coefficients, s):
-        # numpy.polyval's loop
+        # numpy.polyval's loop (y = y * s + c), in place: the same operations, no temporaries
         y = np.zeros_like(s)
         for c in coefficients:
-            y = y * s + c
+            y *= s
+            y += c
         return y
 
     def response(s):
@@ -397,58 +413,107 @@ def _bounded_minimum(a, b, xatol, maxiter=500):
 
 def _analysis(loop_at, omega, modal_frequencies, stable):
     """Every crossover and margin of the loop `loop_at` (rad/s -> complex array), bracketed on `omega`."""
-    loop = loop_at(omega)
-    magnitude = np.abs(loop)
+    return _batch_analysis(lambda x, sample: loop_at(x), [omega], [modal_frequencies], [stable])[0]
+
+
+#: the |S| and |T| peaks as functions of L
+_PEAKS = (lambda value: 1 / np.abs(1 + value), lambda value: np.abs(value / (1 + value)))
+
+
+def _batch_analysis(loop_at, omegas, modal_frequencies, stable):
+    """`_analysis` of many loops at once, every search of every loop refined together.
+
+    Parameters
+    ----------
+    loop_at : callable
+        (omega, sample) -> L: omega (rad/s) and sample (int) arrays of one
+        shape, the loop of `sample[k]` at `omega[k]` (complex array).
+    omegas, modal_frequencies : list of ndarray
+        Each loop's grid and flexible modal frequencies (rad/s).
+    stable : list of bool
+        Each closed loop's stability.
+
+    Returns
+    -------
+    list of LoopAnalysis
+    """
+    count = len(omegas)
+    sizes = np.array([w.size for w in omegas], int)
+    starts = np.concatenate([[0], np.cumsum(sizes)])
+    sample = np.repeat(np.arange(count), sizes)
+    omega = np.concatenate(omegas) if count else np.zeros(0)
+    loop = loop_at(omega, sample)
+    within = sample[:-1] == sample[1:]          # neighbours on one loop's grid
 
     # |L| = 1 between grid points where log |L| changes sign; all refined together
-    log_gain = np.log(magnitude)
-    k = np.nonzero(np.sign(log_gain[:-1]) != np.sign(log_gain[1:]))[0]
-    gain_w = brentq_all(lambda x: np.log(np.abs(loop_at(x))), omega[k], omega[k + 1], log_gain[k], log_gain[k + 1],
-                        xtol=1e-14 * omega[k])
-    gain_crossovers = []
-    for w, value in zip(gain_w, loop_at(gain_w) if k.size else ()):
+    log_gain = np.log(np.abs(loop))
+    k = np.nonzero(within & (np.sign(log_gain[:-1]) != np.sign(log_gain[1:])))[0]
+    owner = sample[k]
+    gain_w = brentq_all(lambda x, which: np.log(np.abs(loop_at(x, owner[which]))), omega[k], omega[k + 1],
+                        log_gain[k], log_gain[k + 1], xtol=1e-14 * omega[k], indexed=True)
+    gain_crossovers = [[] for _ in range(count)]
+    for s, w, value in zip(owner.tolist(), gain_w, loop_at(gain_w, owner) if k.size else ()):
         phase = _wrap_deg(np.angle(value))
         # the phase distance to -180 degrees, whichever way is shorter
-        gain_crossovers.append(Crossover(float(w), abs(value), phase, 180.0 - abs(phase)))
+        gain_crossovers[s].append(Crossover(float(w), abs(value), phase, 180.0 - abs(phase)))
     imag = loop.imag
-    k = np.nonzero((np.sign(imag[:-1]) != np.sign(imag[1:])) & (loop.real[:-1] < 0) & (loop.real[1:] < 0))[0]
-    phase_w = brentq_all(lambda x: loop_at(x).imag, omega[k], omega[k + 1], imag[k], imag[k + 1],
-                         xtol=1e-14 * omega[k])
-    phase_crossovers = [Crossover(float(w), abs(value), _wrap_deg(np.angle(value)), -20 * np.log10(abs(value)))
-                        for w, value in zip(phase_w, loop_at(phase_w) if k.size else ())]
-
-    gm = min((c.margin for c in phase_crossovers), key=abs, default=np.inf)
-    pm = min((c.margin for c in gain_crossovers), default=np.inf)
-    # a delay only adds lag: at a crossover of phase p it reaches -180 degrees
-    # after a lag of (p + 180) mod 360
-    delays = [np.radians((c.phase_deg + 180.0) % 360.0) / c.omega_rad_s for c in gain_crossovers]
-    dm = min(delays, default=np.inf)
+    k = np.nonzero(within & (np.sign(imag[:-1]) != np.sign(imag[1:])) & (loop.real[:-1] < 0)
+                   & (loop.real[1:] < 0))[0]
+    owner_phase = sample[k]
+    phase_w = brentq_all(lambda x, which: loop_at(x, owner_phase[which]).imag, omega[k], omega[k + 1],
+                         imag[k], imag[k + 1], xtol=1e-14 * omega[k], indexed=True)
+    phase_crossovers = [[] for _ in range(count)]
+    for s, w, value in zip(owner_phase.tolist(), phase_w, loop_at(phase_w, owner_phase) if k.size else ()):
+        phase_crossovers[s].append(Crossover(float(w), abs(value), _wrap_deg(np.angle(value)),
+                                             -20 * np.log10(abs(value))))
 
     # the |S| and |T| peaks: the grid's largest value, refined between its neighbours
-    # (both searches side by side, one loop evaluation per step for the two)
-    peaks = [lambda value: 1 / np.abs(1 + value), lambda value: np.abs(value / (1 + value))]
-    results, searches, refined = [], [], []
-    for n, function in enumerate(peaks):
+    # (every search side by side, one loop evaluation per step for all)
+    results = [[None, None] for _ in range(count)]
+    searches, searched = [], []
+    for n, function in enumerate(_PEAKS):
         values = function(loop)
-        k = int(np.argmax(values))
-        results.append((omega[k], values[k]))
-        if 0 < k < omega.size - 1:
-            searches.append(_bounded_minimum(omega[k - 1], omega[k + 1], 1e-12 * omega[k]))
-            refined.append(n)
+        for s in range(count):
+            w, v = omega[starts[s]:starts[s + 1]], values[starts[s]:starts[s + 1]]
+            j = int(np.argmax(v))
+            results[s][n] = (w[j], v[j])
+            if 0 < j < w.size - 1:
+                searches.append(_bounded_minimum(w[j - 1], w[j + 1], 1e-12 * w[j]))
+                searched.append((s, n))
+    search_sample = np.array([s for s, _ in searched], int)
+    search_peak = np.array([n for _, n in searched], int)
 
     def objective(x, which):
-        value = loop_at(x)
-        return np.where(np.asarray(refined)[which] == 0, -peaks[0](value), -peaks[1](value))
+        value = loop_at(x, search_sample[which])
+        return np.where(search_peak[which] == 0, -_PEAKS[0](value), -_PEAKS[1](value))
 
-    for n, (w, minimum) in zip(refined, in_lockstep(searches, objective)):
-        if -minimum > results[n][1]:
-            results[n] = (w, -minimum)
-    (peak_w, peak), (complementary_w, complementary) = ((float(w), float(v)) for w, v in results)
-    at_modes = loop_at(modal_frequencies) if modal_frequencies.size else np.zeros(0, complex)
-    gain_db = 20 * np.log10(np.abs(at_modes))
-    phase_deg = (np.degrees(np.angle(at_modes)) + 180.0) % 360.0 - 180.0      # as _wrap_deg
-    distance = np.abs(1 + at_modes)
-    modal = tuple(ModalMargin(n + 1, w, g, p, r) for n, (w, g, p, r) in enumerate(zip(
-        modal_frequencies.tolist(), gain_db.tolist(), phase_deg.tolist(), distance.tolist())))
-    return LoopAnalysis(omega, loop, tuple(gain_crossovers), tuple(phase_crossovers), float(gm), float(pm),
-                        float(dm), peak, peak_w, modal, stable, complementary, complementary_w)
+    for (s, n), (w, minimum) in zip(searched, in_lockstep(searches, objective)):
+        if -minimum > results[s][n][1]:
+            results[s][n] = (w, -minimum)
+
+    modal_sizes = [w.size for w in modal_frequencies]
+    modal_sample = np.repeat(np.arange(count), modal_sizes)
+    all_modes = np.concatenate(modal_frequencies) if count else np.zeros(0)
+    at_modes = loop_at(all_modes, modal_sample) if all_modes.size else np.zeros(0, complex)
+    modal_starts = np.concatenate([[0], np.cumsum(modal_sizes)])
+
+    analyses = []
+    for s in range(count):
+        gains, phases = tuple(gain_crossovers[s]), tuple(phase_crossovers[s])
+        gm = min((c.margin for c in phases), key=abs, default=np.inf)
+        pm = min((c.margin for c in gains), default=np.inf)
+        # a delay only adds lag: at a crossover of phase p it reaches -180 degrees
+        # after a lag of (p + 180) mod 360
+        dm = min((np.radians((c.phase_deg + 180.0) % 360.0) / c.omega_rad_s for c in gains), default=np.inf)
+        (peak_w, peak), (complementary_w, complementary) = ((float(w), float(v)) for w, v in results[s])
+        at = at_modes[modal_starts[s]:modal_starts[s + 1]]
+        gain_db = 20 * np.log10(np.abs(at))
+        phase_deg = (np.degrees(np.angle(at)) + 180.0) % 360.0 - 180.0      # as _wrap_deg
+        distance = np.abs(1 + at)
+        modal = tuple(ModalMargin(n + 1, w, g, p, r) for n, (w, g, p, r) in enumerate(zip(
+            modal_frequencies[s].tolist(), gain_db.tolist(), phase_deg.tolist(), distance.tolist())))
+        seg = slice(starts[s], starts[s + 1])
+        analyses.append(LoopAnalysis(omega[seg].copy(), loop[seg].copy(), gains, phases, float(gm), float(pm),
+                                     float(dm), peak, peak_w, modal, bool(stable[s]), complementary,
+                                     complementary_w))
+    return analyses
