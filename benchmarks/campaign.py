@@ -7,6 +7,8 @@ Measured in one run, on the campaign of examples/ats_d_dispersions.toml
 
 1. the modes of 10,000 sample satellites by `statespace.batch_modes` against
    one `natural_modes` call per satellite (on 300 of them, extrapolated);
+   the loop analysis of 100 of them by `statespace.batch_loop_analysis`
+   against one `analyze_loop` call each (what a margins task does);
 2. a margins campaign of N samples (default 10,000) on a 2-worker
    `LocalCluster` (target: under 60 s);
 3. a closed-loop campaign of R runs of S steps (default 1,000 x 20,000) on the
@@ -36,7 +38,9 @@ from campaigns import Design, read_campaign, run_campaign  # noqa: E402
 from campaigns.design import SatelliteQuantities  # noqa: E402
 from campaigns.evaluations import evaluate_samples  # noqa: E402
 from campaigns.runner import local_client  # noqa: E402
-from statespace import natural_modes  # noqa: E402
+from controllers.attitude import pd_controller  # noqa: E402
+from statespace import analyze_loop, natural_modes, plant  # noqa: E402
+from statespace.batch_loop_analysis import batch_analyze_loop  # noqa: E402
 from statespace.batch_modes import batch_natural_modes  # noqa: E402
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "ats_d_dispersions.toml"
@@ -68,6 +72,25 @@ def batched_modes(count=10_000, loop=300, modes=20):
           f"(measured on {loop}, extrapolated); ratio {loop_s / batch_s:.0f}; max |omega error| {error:.1e}")
 
 
+def batched_loop_analysis(count=100, modes=20):
+    """One analyze_loop call per dispersed plant against batch_analyze_loop of them all (one core)."""
+    campaign = read_campaign(EXAMPLE, samples=count)
+    satellites = campaign_satellites(campaign)
+    zetas = np.geomspace(1e-4, 1e-2, count)
+    plants = [plant(s, m, z) for s, m, z in zip(satellites, batch_natural_modes(satellites, modes), zetas)]
+    controller = pd_controller(campaign.satellite.total_inertia, campaign.design.controller_bandwidth_rad_s)
+    start = time.perf_counter()
+    single = [analyze_loop(g, controller) for g in plants]
+    single_s = time.perf_counter() - start
+    start = time.perf_counter()
+    batch = batch_analyze_loop(plants, controller)
+    batch_s = time.perf_counter() - start
+    error = max(abs(b.phase_margin_deg / a.phase_margin_deg - 1) for a, b in zip(single, batch))
+    print(f"   loop analysis of {count} dispersed plants ({modes} modes, zeta 1e-4 .. 1e-2): analyze_loop each "
+          f"{single_s / count * 1e3:.2f} ms, batch_analyze_loop {batch_s / count * 1e3:.2f} ms a plant; ratio "
+          f"{single_s / batch_s:.1f}; max phase-margin difference {error:.1e} relative")
+
+
 def timed_campaign(campaign, client, samples_per_task=None):
     start = time.perf_counter()
     frame = run_campaign(campaign, client, samples_per_task)
@@ -97,6 +120,7 @@ def main(argv=None):
     samples, runs, steps = args.samples // scale, args.closed_loop_runs // scale, args.steps // scale
     print(f"campaign benchmark on {os.cpu_count()} cores; examples/ats_d_dispersions.toml, 20 modes")
     batched_modes(10_000 // scale, 300 // scale)
+    batched_loop_analysis(100 // scale)
 
     margins = read_campaign(EXAMPLE, samples=samples)
     closed = read_campaign(EXAMPLE, samples=runs, evaluation="closed_loop").with_options(

@@ -27,6 +27,12 @@ thruster FMU (a one-line warning says why).  For the paper's schema they
 are the single-axis loop's, as without ``--satellite``.  ``--station``,
 ``--nominal-input`` and ``--name`` apply only with ``--native``.
 
+``--fmi 3`` (with ``--native`` only; default ``--fmi 2``) writes the plant as
+an FMI 3.0 FMU instead, flexsat_native_plant_fmi3.fmu (Model Exchange and
+Co-Simulation, the same variables, from the same modal data), and only the
+plant: the native controller and thruster are FMI 2.0 only, so they are not
+built (a one-line warning on stderr says so).
+
 Every input is checked before any work: a ``--satellite`` file that does
 not exist or is not a valid satellite description is an error.  Errors are
 reported in one line naming the option, with a non-zero exit status (2: the
@@ -100,8 +106,9 @@ def _add_ssp(commands):
                     "the thruster FMU supplies the disturbance), the plant, controller and thruster FMUs, "
                     "their connections, one parameter set binding every component's "
                     "parameters, and the master's fixed step in the annotation OSP tools read "
-                    "(osp:FixedStepAlgorithm) beside flexsat's own.  The FMUs are built (pythonfmu) for "
-                    "--satellite, --modes and --zeta unless --fmus names a folder of built ones.")
+                    "(osp:FixedStepAlgorithm) beside flexsat's own.  The FMUs are built (pythonfmu; with "
+                    "--native the compiled C ones, no Python needed to run the loop) for --satellite, --modes "
+                    "and --zeta unless --fmus names a folder of built ones (for the same --satellite).")
     ssp.add_argument("--out", required=True, metavar="LOOP.ssp", help="the SSP file to write (ends in .ssp)")
     ssp.add_argument("--fmus", metavar="DIR", help="folder of FMUs built by `python -m fmu build` to pack "
                                                    "(default: build them now)")
@@ -109,7 +116,12 @@ def _add_ssp(commands):
     ssp.add_argument("--modes", type=int, default=10, metavar="N", help="the plant's n_modes (default 10)")
     ssp.add_argument("--zeta", type=float, default=1e-3, metavar="Z", help="modal damping, [0, 1) (default 1e-3)")
     ssp.add_argument("--stop-time", type=_positive_float, metavar="S", help="DefaultExperiment stopTime, s")
-    ssp.add_argument("--cc", metavar="COMPILER", help="C compiler for the FMUs' status shim (default: $CC or cc)")
+    ssp.add_argument("--native", action="store_true",
+                     help="pack the native FMUs (flexsat_native_plant.fmu, flexsat_native_controller.fmu, "
+                          "flexsat_native_thruster.fmu; `python -m fmu build --native`): the plant built with "
+                          "--modes modes")
+    ssp.add_argument("--cc", metavar="COMPILER", help="C compiler for the FMUs' status shim, or the native FMUs "
+                                                      "(default: $CC or cc)")
 
 
 def _write_ssp(args):
@@ -130,14 +142,23 @@ def _write_ssp(args):
                          f"name (python -m fmu build --satellite)")
     from .build import build_fmus, configure_plant
     plant = configure_plant(satellite, args.modes, args.zeta, labels=PLANT_LABELS)     # checks --modes, --zeta
-    spec = LoopSpec.paper_hold(satellite, n_modes=args.modes, zeta=args.zeta)
+    if args.native:
+        from .native_loop import NATIVE_FMUS, NativeLoopSpec, build_native_loop
+        fmus, spec = NATIVE_FMUS, NativeLoopSpec.paper_hold(satellite, n_modes=args.modes, zeta=args.zeta)
+    else:
+        fmus, spec = FMUS, LoopSpec.paper_hold(satellite, n_modes=args.modes, zeta=args.zeta)
     with tempfile.TemporaryDirectory(prefix="flexsat_ssp.") as scratch:
         folder = Path(args.fmus) if args.fmus else Path(scratch)
         if args.fmus:
-            missing = [name for name in FMUS.values() if not (folder / name).is_file()]
+            missing = [name for name in fmus.values() if not (folder / name).is_file()]
             if missing:
                 raise ValueError(f"--fmus {args.fmus!r} lacks {', '.join(missing)} (build them with "
-                                 f"`python -m fmu build --out {args.fmus}`)")
+                                 f"`python -m fmu build{' --native' if args.native else ''} --out {args.fmus}`)")
+            if args.native:
+                _check_native_modes(folder / fmus["plant"], args.modes)
+        elif args.native:
+            build_native_loop(folder, native.find_compiler(args.cc, "--cc"), satellite=satellite,
+                              modes=args.modes, zeta=args.zeta)
         else:
             build_fmus(folder, compiler=native.find_compiler(args.cc, "--cc"), satellite=plant)
         # a staging file of this run's own (concurrent runs writing one --out do not collide), renamed
@@ -146,11 +167,21 @@ def _write_ssp(args):
         os.close(handle)
         staging = Path(name)
         try:
-            write_ssp(staging, folder, spec, stop_time=args.stop_time)
+            write_ssp(staging, folder, spec, stop_time=args.stop_time, fmus=fmus)
             os.replace(staging, out)
         finally:
             staging.unlink(missing_ok=True)
     return out
+
+
+def _check_native_modes(plant_fmu, modes):
+    """--modes against the n_modes range the native plant FMU was compiled for."""
+    from fmpy import read_model_description
+    [variable] = [v for v in read_model_description(str(plant_fmu)).modelVariables if v.name == "n_modes"]
+    if variable.max is not None and modes > int(variable.max):
+        raise ValueError(f"--modes {modes}: {plant_fmu.name} was built with {int(variable.max)} modes, so its "
+                         f"n_modes is 0 .. {int(variable.max)} (rebuild it with `python -m fmu build --native "
+                         f"--modes {modes}`)")
 
 
 def main(argv=None):
@@ -174,7 +205,11 @@ def main(argv=None):
     from . import native
     native_options = build.add_argument_group("the plant FMU (--station, --nominal-input and --name: only "
                                               "with --native)")
-    native.add_arguments(native_options, out=False)
+    native.add_arguments(native_options, out=False, fmi=False)
+    build.add_argument("--fmi", type=int, choices=native.FMI_VERSIONS, metavar="{2,3}",
+                       help="FMI version of the native plant FMU, with --native only: 2 (default) or 3 (FMI 3.0 "
+                            "Model Exchange and Co-Simulation; the plant only: the native controller and "
+                            "thruster FMUs are FMI 2.0 only and are not built)")
     _add_ssp(commands)
     args = parser.parse_args(argv)
     if args.command == "ssp":
@@ -192,6 +227,14 @@ def main(argv=None):
             print("error: interrupted", file=sys.stderr)
             return 130
         return 0
+    if args.fmi is not None and args.fmi != 2 and not args.native:
+        parser.error(f"--fmi {args.fmi} applies only with --native (the pythonfmu FMUs are FMI 2.0 only)")
+    if args.native and args.fmi == 3:
+        status = native.run(args)
+        if status == 0:
+            print("warning: --fmi 3 writes the FMI 3.0 plant FMU only: the native controller and thruster FMUs "
+                  "are FMI 2.0 only (build them without --fmi 3)", file=sys.stderr)
+        return status
     if args.native:
         from . import native_loop
         return native_loop.run(args)

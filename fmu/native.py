@@ -1,7 +1,7 @@
-"""A Python-free plant FMU: FMI 2.0 Model Exchange and Co-Simulation in compiled C.
+"""A Python-free plant FMU: FMI 2.0 (or FMI 3.0) Model Exchange and Co-Simulation in compiled C.
 
 ``python -m fmu.native --out DIR [--satellite FILE.toml] [--modes N] [--zeta Z]
-[--station NAME:QUANTITY:POSITION[:BOOM]] [--nominal-input U] [--name NAME] [--cc CC]``
+[--station NAME:QUANTITY:POSITION[:BOOM]] [--nominal-input U] [--name NAME] [--cc CC] [--fmi {2,3}]``
 writes ``DIR/flexsat_native_plant.fmu`` (the name always contains ``native``)
 and prints its path; `build_native_fmu` does the same from Python.  Errors
 are one line on stderr naming the option, exit status 1 (2 when the command
@@ -33,6 +33,26 @@ The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
   system C compiler (``$CC`` or ``cc``).  Another platform compiles
   ``sources/flexsat_native_plant.c`` on its own (the source files are also
   listed in the model description, for importers of source FMUs).
+
+FMI 3.0 (``--fmi 3``, ``build_native_fmu(..., fmi_version=3)``; default name
+``flexsat_native_plant_fmi3``, so that both builds can share a folder): the
+same generated ``sources/modal_data.h`` (`_header`, the same modal data),
+compiled with ``fmu/native/flexsat_native_plant_fmi3.c``, whose
+Co-Simulation does the FMI 2.0 template's arithmetic operation for
+operation (tests/test_native_fmi3.py checks the two builds bit for bit);
+Model Exchange and Co-Simulation (no event mode, no intermediate update,
+never an early return); the variables, value references, causality,
+variability, units, display units, bounds and dependencies of the FMI 2.0
+build (`_variables`, `_structure`), ``n_modes`` an Int32, plus the
+independent variable ``time`` [s] at the value reference after all the
+others; instantiationToken the fingerprint (of the FMI 3.0 template,
+description and headers); ``binaries/x86_64-linux/<name>.so`` (FMI 3.0's
+platform tuple), the standard's headers ``sources/fmi3*.h`` (fmpy's copies,
+unchanged, with their BSD-2 license) and ``sources/buildDescription.xml``
+naming the source.  Every function of fmi3Functions.h is exported; those
+the FMU does not provide (clocks, configuration mode, directional and
+adjoint derivatives, Scheduled Execution, variable types it has none of)
+return fmi3Error with a logged message.
 
 Variables: ``zeta`` (parameter, tunable), ``n_modes`` (parameter, fixed,
 Integer: see below), the inputs ``torque`` [N.m], ``force`` [N],
@@ -171,6 +191,12 @@ SOURCE_NAME = "flexsat_native_plant.c"
 HEADER_NAME = "modal_data.h"
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 MODEL_IDENTIFIER = "flexsat_native_plant"
+#: the FMI 3.0 build: its C template (the same generated modal_data.h), the standard's headers, its default name
+TEMPLATE_FMI3 = TEMPLATE_DIR / "flexsat_native_plant_fmi3.c"
+SOURCE_NAME_FMI3 = "flexsat_native_plant_fmi3.c"
+FMI3_HEADERS = ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")
+MODEL_IDENTIFIER_FMI3 = "flexsat_native_plant_fmi3"
+FMI_VERSIONS = (2, 3)
 DEFAULT_STEP = 0.1       # s: the DefaultExperiment's stepSize (the default communication step)
 DEFAULT_STOP = 1000.0    # s: the DefaultExperiment's stopTime (a few periods of the slowest ATS-D mode)
 DEFAULT_MODES = 10
@@ -226,10 +252,10 @@ def one_line(error):
 
 #: the parameter names of `build_native_fmu`, as its errors name them
 API_LABELS = {"modes": "modes", "zeta": "zeta", "stations": "stations", "nominal_input": "nominal_input",
-              "name": "name", "out_dir": "out_dir", "compiler": "compiler"}
+              "name": "name", "out_dir": "out_dir", "compiler": "compiler", "fmi_version": "fmi_version"}
 #: the same, as the command line's errors name them
 CLI_LABELS = {"modes": "--modes", "zeta": "--zeta", "stations": "--station", "nominal_input": "--nominal-input",
-              "name": "--name", "out_dir": "--out", "compiler": "--cc"}
+              "name": "--name", "out_dir": "--out", "compiler": "--cc", "fmi_version": "--fmi"}
 
 #: the longest modelIdentifier: <name>.fmu and the temporary folder .<name>.XXXXXXXX.partial must fit in the
 #: 255 bytes of a file name
@@ -631,6 +657,7 @@ def _layout(data):
     vr["n_modes"] = vr["constant0"] + len(data["constants"])
     vr["state0"] = vr["n_modes"] + 1
     vr["derivative0"] = vr["state0"] + n_x
+    vr["time"] = vr["derivative0"] + n_x      # FMI 3.0 only: its independent variable, after all the others
     return vr
 
 
@@ -795,9 +822,93 @@ def _description(data):
             f"modes, {tail}")
 
 
-def _model_description(data, vr, guid, model_identifier):
+def _variables(data, vr):
+    """The FMU's variables in ModelVariables order: (attributes, FMI 2.0 type, type attributes) each; a
+    derivative's ``derivative`` attribute holds its state's name (each FMI version writes its own reference)."""
     sat = data["satellite"]
-    n_x = 2 * data["blocks"]
+    variables = []
+
+    def add(name, value_reference, description, causality, variability, kind="Real", initial=None, **typed):
+        attributes = {"name": name, "valueReference": str(value_reference), "description": description,
+                      "causality": causality, "variability": variability}
+        if initial:
+            attributes["initial"] = initial
+        variables.append((attributes, kind, {k: v for k, v in typed.items() if v is not None}))
+
+    add("zeta", vr["zeta"], ZETA_DESCRIPTION, "parameter", "tunable", initial="exact",
+        unit="1", min="0.0", max=repr(ZETA_MAX), start=repr(data["zeta"]))
+    for k, (name, unit, description) in enumerate(data["inputs"]):
+        add(name, vr["input0"] + k, description, "input", "continuous", unit=unit, start="0.0")
+    for k, (name, unit, description) in enumerate(data["outputs"]):
+        add(name, vr["output0"] + k, description, "output", "continuous", initial="calculated",
+            unit=unit, displayUnit=DISPLAY_UNITS[unit][0] if unit in DISPLAY_UNITS else None)
+    for k, (name, unit, text) in enumerate(data["constants"]):
+        add(name, vr["constant0"] + k, f"{text} ({unit.replace('.', ' ')}; built into this FMU: {_xml_text(sat.name)})",
+            "local", "constant", initial="exact", unit=unit,
+            min="0.0" if CONSTANT_MAY_BE_ZERO[name] else repr(SMALLEST_POSITIVE),
+            start=repr(data["constant_values"][k]))
+    add("n_modes", vr["n_modes"], N_MODES_DESCRIPTION.format(n=data["modes"]), "parameter", "fixed",
+        kind="Integer", initial="exact", min="0", max=str(data["modes"]), start=str(data["modes"]))
+    states = data["states"]
+    for k, label in enumerate(states):
+        add(label, vr["state0"] + k, _state_description(label, data["omega"][k // 2]), "local", "continuous",
+            initial="exact", start="0.0", nominal=repr(float(data["nominal"][k])))
+    for k, label in enumerate(states):
+        add(f"der({label})", vr["derivative0"] + k, f"time derivative of {label}", "local", "continuous",
+            initial="calculated", derivative=label)
+    assert len(variables) == vr["derivative0"] + 2 * data["blocks"]
+    return variables
+
+
+def _structure(data):
+    """Which knowns each unknown reads, by variable name: (outputs, derivatives, initial unknowns), each a list
+    of (unknown, [known, ...]) in ModelVariables order."""
+    input_names = [n for n, _, _ in data["inputs"]]
+    states = data["states"]
+    b, cq, cv = data["b"], data["c_position"], data["c_velocity"]
+    omega_sq, omega = data["omega_sq"], data["omega"]
+
+    def output_dependencies(k):
+        found = []
+        for j in range(data["blocks"]):
+            if cq[k, j] != 0:
+                found.append(states[2 * j])
+            if cv[k, j] != 0:
+                found.append(states[2 * j + 1])
+        return found
+
+    def derivative_dependencies(k, initial):
+        j = k // 2
+        if k % 2 == 0:
+            return [states[k + 1]]
+        found = []
+        if omega_sq[j] != 0:
+            found.append(states[k - 1])
+        if omega[j] != 0:
+            found.append(states[k])
+        found += [input_names[i] for i in range(len(input_names)) if b[j, i] != 0]
+        if initial and omega[j] != 0:
+            found += ["zeta", "n_modes"]      # a dropped flexible block's is 0
+        return found
+
+    outputs = [(name, output_dependencies(k)) for k, (name, _, _) in enumerate(data["outputs"])]
+    derivatives = [(f"der({label})", derivative_dependencies(k, initial=False)) for k, label in enumerate(states)]
+    initial = outputs + [(f"der({label})", derivative_dependencies(k, initial=True)) for k, label in enumerate(states)]
+    return outputs, derivatives, initial
+
+
+def _unit_definitions(root, variables):
+    units = ET.SubElement(root, "UnitDefinitions")
+    used = sorted({t.get("unit") for _, _, t in variables if t.get("unit")})
+    for name in used:
+        unit = ET.SubElement(units, "Unit", name=name)
+        ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        if name in DISPLAY_UNITS:
+            display, factor = DISPLAY_UNITS[name]
+            ET.SubElement(unit, "DisplayUnit", name=display, factor=repr(factor))
+
+
+def _model_description(data, vr, guid, model_identifier):
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0",
         "modelName": model_identifier,
@@ -820,49 +931,9 @@ def _model_description(data, vr, guid, model_identifier):
         files = ET.SubElement(element, "SourceFiles")
         ET.SubElement(files, "File", name=SOURCE_NAME)
 
-    variables = []          # (attributes, type, type attributes)
-
-    def add(name, value_reference, description, causality, variability, kind="Real", initial=None, **typed):
-        attributes = {"name": name, "valueReference": str(value_reference), "description": description,
-                      "causality": causality, "variability": variability}
-        if initial:
-            attributes["initial"] = initial
-        variables.append((attributes, kind, {k: v for k, v in typed.items() if v is not None}))
-        return len(variables)          # 1-based index
-
-    index = {}
-    index["zeta"] = add("zeta", vr["zeta"], ZETA_DESCRIPTION, "parameter", "tunable", initial="exact",
-                        unit="1", min="0.0", max=repr(ZETA_MAX), start=repr(data["zeta"]))
-    for k, (name, unit, description) in enumerate(data["inputs"]):
-        index[name] = add(name, vr["input0"] + k, description, "input", "continuous", unit=unit, start="0.0")
-    for k, (name, unit, description) in enumerate(data["outputs"]):
-        index[name] = add(name, vr["output0"] + k, description, "output", "continuous", initial="calculated",
-                          unit=unit, displayUnit=DISPLAY_UNITS[unit][0] if unit in DISPLAY_UNITS else None)
-    for k, (name, unit, text) in enumerate(data["constants"]):
-        index[name] = add(name, vr["constant0"] + k,
-                          f"{text} ({unit.replace('.', ' ')}; built into this FMU: {_xml_text(sat.name)})",
-                          "local", "constant", initial="exact", unit=unit,
-                          min="0.0" if CONSTANT_MAY_BE_ZERO[name] else repr(SMALLEST_POSITIVE),
-                          start=repr(data["constant_values"][k]))
-    index["n_modes"] = add("n_modes", vr["n_modes"], N_MODES_DESCRIPTION.format(n=data["modes"]), "parameter",
-                           "fixed", kind="Integer", initial="exact", min="0", max=str(data["modes"]),
-                           start=str(data["modes"]))
-    states = data["states"]
-    for k, label in enumerate(states):
-        index[label] = add(label, vr["state0"] + k, _state_description(label, data["omega"][k // 2]),
-                           "local", "continuous", initial="exact", start="0.0", nominal=repr(float(data["nominal"][k])))
-    for k, label in enumerate(states):
-        index[f"der({label})"] = add(f"der({label})", vr["derivative0"] + k, f"time derivative of {label}",
-                                     "local", "continuous", initial="calculated", derivative=str(index[label]))
-
-    units = ET.SubElement(root, "UnitDefinitions")
-    used = sorted({t.get("unit") for _, _, t in variables if t.get("unit")})
-    for name in used:
-        unit = ET.SubElement(units, "Unit", name=name)
-        ET.SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
-        if name in DISPLAY_UNITS:
-            display, factor = DISPLAY_UNITS[name]
-            ET.SubElement(unit, "DisplayUnit", name=display, factor=repr(factor))
+    variables = _variables(data, vr)
+    index = {attributes["name"]: k + 1 for k, (attributes, _, _) in enumerate(variables)}     # FMI 2.0: 1-based
+    _unit_definitions(root, variables)
     categories = ET.SubElement(root, "LogCategories")
     ET.SubElement(categories, "Category", name="logStatusError",
                   description="Errors: every fmi2Error, naming the function, the variable and the value "
@@ -880,54 +951,95 @@ def _model_description(data, vr, guid, model_identifier):
     model_variables = ET.SubElement(root, "ModelVariables")
     for attributes, kind, typed in variables:
         node = ET.SubElement(model_variables, "ScalarVariable", attributes)
+        if "derivative" in typed:
+            typed = {**typed, "derivative": str(index[typed["derivative"]])}
         ET.SubElement(node, kind, typed)
 
-    # -- structure: which knowns each unknown reads
-    input_names = [n for n, _, _ in data["inputs"]]
-    b, cq, cv = data["b"], data["c_position"], data["c_velocity"]
-    omega_sq, omega = data["omega_sq"], data["omega"]
+    def unknown(parent, name, dependencies):
+        ET.SubElement(parent, "Unknown", index=str(index[name]),
+                      dependencies=" ".join(str(i) for i in sorted({index[d] for d in dependencies})))
 
-    def output_dependencies(k):
-        found = []
-        for j in range(data["blocks"]):
-            if cq[k, j] != 0:
-                found.append(index[states[2 * j]])
-            if cv[k, j] != 0:
-                found.append(index[states[2 * j + 1]])
-        return found
-
-    def derivative_dependencies(k, initial):
-        j = k // 2
-        if k % 2 == 0:
-            return [index[states[k + 1]]]
-        found = []
-        if omega_sq[j] != 0:
-            found.append(index[states[k - 1]])
-        if omega[j] != 0:
-            found.append(index[states[k]])
-        found += [index[input_names[i]] for i in range(len(input_names)) if b[j, i] != 0]
-        if initial and omega[j] != 0:
-            found += [index["zeta"], index["n_modes"]]      # a dropped flexible block's is 0
-        return found
-
-    def unknown(parent, position, dependencies):
-        ET.SubElement(parent, "Unknown", index=str(position),
-                      dependencies=" ".join(str(i) for i in sorted(set(dependencies))))
-
+    outputs, derivatives, initial = _structure(data)
     structure = ET.SubElement(root, "ModelStructure")
-    outputs_node = ET.SubElement(structure, "Outputs")
-    for k, (name, _, _) in enumerate(data["outputs"]):
-        unknown(outputs_node, index[name], output_dependencies(k))
-    derivatives_node = ET.SubElement(structure, "Derivatives")
-    for k, label in enumerate(states):
-        unknown(derivatives_node, index[f"der({label})"], derivative_dependencies(k, initial=False))
-    initial_node = ET.SubElement(structure, "InitialUnknowns")
-    initial = [(index[name], output_dependencies(k)) for k, (name, _, _) in enumerate(data["outputs"])]
-    initial += [(index[f"der({label})"], derivative_dependencies(k, initial=True)) for k, label in enumerate(states)]
-    for position, dependencies in sorted(initial):
-        unknown(initial_node, position, dependencies)
+    for tag, unknowns in (("Outputs", outputs), ("Derivatives", derivatives),
+                          ("InitialUnknowns", sorted(initial, key=lambda item: index[item[0]]))):
+        parent = ET.SubElement(structure, tag)
+        for name, dependencies in unknowns:
+            unknown(parent, name, dependencies)
+    ET.indent(root, space="  ")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
-    assert len(variables) == vr["derivative0"] + n_x
+
+#: FMI 2.0 type -> FMI 3.0 type of the FMU's variables
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32"}
+TIME_DESCRIPTION = "simulation time (the independent variable)"
+
+
+def _model_description_fmi3(data, vr, token, model_identifier):
+    """The FMI 3.0 modelDescription.xml: the variables of the FMI 2.0 build (names, value references,
+    causality, variability, units, bounds; n_modes an Int32) and the independent variable ``time``."""
+    root = ET.Element("fmiModelDescription", {
+        "fmiVersion": "3.0",
+        "modelName": model_identifier,
+        "instantiationToken": token,
+        "description": _description(data),
+        "author": "flexsat",
+        "generationTool": GENERATION_TOOL,
+        "variableNamingConvention": "flat",
+    })
+    common = {"modelIdentifier": model_identifier, "needsExecutionTool": "false",
+              "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "true",
+              "canSerializeFMUState": "true", "providesDirectionalDerivatives": "false",
+              "providesAdjointDerivatives": "false", "providesPerElementDependencies": "false"}
+    ET.SubElement(root, "ModelExchange", {**common, "needsCompletedIntegratorStep": "false",
+                                          "providesEvaluateDiscreteStates": "false"})
+    ET.SubElement(root, "CoSimulation", {**common, "canHandleVariableCommunicationStepSize": "true",
+                                         "maxOutputDerivativeOrder": "0", "providesIntermediateUpdate": "false",
+                                         "mightReturnEarlyFromDoStep": "false",
+                                         "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false",
+                                         "providesEvaluateDiscreteStates": "false"})
+    time = ({"name": "time", "valueReference": str(vr["time"]), "description": TIME_DESCRIPTION,
+             "causality": "independent", "variability": "continuous"}, "Real", {"unit": "s"})
+    variables = [time] + _variables(data, vr)
+    reference = {attributes["name"]: int(attributes["valueReference"]) for attributes, _, _ in variables}
+    _unit_definitions(root, variables)
+    categories = ET.SubElement(root, "LogCategories")
+    ET.SubElement(categories, "Category", name="logStatusError",
+                  description="Errors: every fmi3Error, naming the function, the variable and the value "
+                              "(on by default)")
+    ET.SubElement(categories, "Category", name="logStatusWarning",
+                  description="Warnings: every fmi3Warning (an unknown log category; on by default)")
+    ET.SubElement(categories, "Category", name="logCalls", description="Trace of the FMI calls (debug logging)")
+    ET.SubElement(categories, "Category", name="logAll", description="All of the above")
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stopTime=repr(DEFAULT_STOP),
+                  stepSize=repr(DEFAULT_STEP))
+
+    model_variables = ET.SubElement(root, "ModelVariables")
+    for attributes, kind, typed in variables:
+        if "derivative" in typed:
+            typed = {**typed, "derivative": str(reference[typed["derivative"]])}
+        ET.SubElement(model_variables, FMI3_TYPES[kind], {**attributes, **typed})
+
+    def unknown(parent, tag, name, dependencies):
+        ET.SubElement(parent, tag, valueReference=str(reference[name]),
+                      dependencies=" ".join(str(r) for r in sorted({reference[d] for d in dependencies})))
+
+    outputs, derivatives, initial = _structure(data)
+    structure = ET.SubElement(root, "ModelStructure")
+    for tag, unknowns in (("Output", outputs), ("ContinuousStateDerivative", derivatives),
+                          ("InitialUnknown", sorted(initial, key=lambda item: reference[item[0]]))):
+        for name, dependencies in unknowns:
+            unknown(structure, tag, name, dependencies)
+    ET.indent(root, space="  ")
+    return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
+
+
+def _build_description_fmi3(model_identifier):
+    """sources/buildDescription.xml: the FMI 3.0 place of the source file list (2.0: SourceFiles)."""
+    root = ET.Element("fmiBuildDescription", fmiVersion="3.0")
+    configuration = ET.SubElement(root, "BuildConfiguration", modelIdentifier=model_identifier)
+    files = ET.SubElement(configuration, "SourceFileSet", language="C99")
+    ET.SubElement(files, "SourceFile", name=SOURCE_NAME_FMI3)
     ET.indent(root, space="  ")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
@@ -944,8 +1056,19 @@ def _platform():
                            f"(x86_64) or darwin64; elsewhere compile sources/{SOURCE_NAME} yourself")
 
 
+def _platform_fmi3():
+    """FMI 3.0's platform tuple (binaries/<architecture>-<operating system>/) and the library's extension."""
+    system, machine = platform.system(), platform.machine().lower()
+    if system == "Linux" and machine in ("x86_64", "amd64"):
+        return "x86_64-linux", ".so"
+    if system == "Darwin":
+        return ("aarch64-darwin" if machine in ("arm64", "aarch64") else "x86_64-darwin"), ".dylib"
+    raise NativeBuildError(f"no binary for {system} {machine}: the native FMI 3.0 FMU is compiled here for "
+                           f"x86_64-linux or darwin; elsewhere compile sources/{SOURCE_NAME_FMI3} yourself")
+
+
 def fmi_headers_dir():
-    """fmpy's copy of the FMI 2.0 headers."""
+    """fmpy's copy of the FMI 2.0 and FMI 3.0 headers."""
     import fmpy
     return Path(fmpy.__file__).resolve().parent / "c-code"
 
@@ -982,6 +1105,12 @@ def fmi_header(header_name):
     return text
 
 
+def fmi3_header(header_name):
+    """The FMI 3.0 header `header_name` shipped in sources/: fmpy's copy of the standard's header, unchanged (it
+    keeps the standard's FMI3_FUNCTION_PREFIX rule and the Modelica Association's BSD-2 license)."""
+    return (fmi_headers_dir() / header_name).read_bytes()
+
+
 def compile_command(compiler, source, output, include=None, extra=()):
     """The command that compiles `source` into the shared library `output`."""
     command = [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", "-Wall", "-Wextra",
@@ -991,10 +1120,10 @@ def compile_command(compiler, source, output, include=None, extra=()):
     return command + ["-o", str(output), str(source), "-lm"]
 
 
-def _compile(compiler, sources, output, source=None):
-    """Compile with `compiler` (a path, see `find_compiler`, given as `source`: an option or $CC); a failure is
-    one line (the first error)."""
-    command = compile_command(compiler, sources / SOURCE_NAME, output)
+def _compile(compiler, sources, output, source=None, source_name=SOURCE_NAME):
+    """Compile ``sources/<source_name>`` with `compiler` (a path, see `find_compiler`, given as `source`: an
+    option or $CC); a failure is one line (the first error)."""
+    command = compile_command(compiler, sources / source_name, output)
     try:
         result = subprocess.run(command, capture_output=True, text=True, errors="replace")
     except OSError as error:
@@ -1009,14 +1138,16 @@ def _compile(compiler, sources, output, source=None):
     return result.stderr.strip()
 
 
-def _fingerprint(header, description, template, nominal_input):
+def _fingerprint(header, description, template, nominal_input, headers=None):
     """The GUID: a UUID (version 8, RFC 9562: custom) from the sha256 of every build input that changes the
     binary or its data: the generated modal_data.h and the model description (each with `GUID_PLACEHOLDER`
     for the GUID), the C template, the FMI headers, the nominal input and the compiler flags.  Identical
-    builds get the same GUID; any other build another one."""
+    builds get the same GUID; any other build another one.  `headers`: the FMI headers' bytes (default the FMI
+    2.0 headers; the FMI 3.0 build passes its own)."""
     digest = hashlib.sha256()
     flags = compile_command("CC", "SOURCE", "OUTPUT")[1:-4] + ["-lm"]     # without the compiler and the paths
-    parts = [header.encode("ascii"), description, template, *(fmi_header(h) for h in FMI_HEADERS),
+    headers = [fmi_header(h) for h in FMI_HEADERS] if headers is None else list(headers)
+    parts = [header.encode("ascii"), description, template, *headers,
              repr(float(nominal_input)).encode(), " ".join(flags).encode()]
     for part in parts:      # each part's length first: no two different lists of parts hash alike
         digest.update(len(part).to_bytes(8, "little") + part)
@@ -1027,8 +1158,8 @@ def _fingerprint(header, description, template, nominal_input):
 
 
 def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out_dir=".", stations=(),
-                     name=MODEL_IDENTIFIER, compiler=None, nominal_input=NOMINAL_INPUT):
-    """Generate, compile and package the native plant FMU.
+                     name=None, compiler=None, nominal_input=NOMINAL_INPUT, fmi_version=2):
+    """Generate, compile and package the native plant FMU (FMI 2.0, or FMI 3.0 with ``fmi_version=3``).
 
     Parameters
     ----------
@@ -1048,14 +1179,20 @@ def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out
         satellite.  The paper's satellite: `Station`, u in [-(R + L0), R + L0] (displacement), z in
         [0, L0] (bending moment).  A general satellite: `BoomStation` (deflection, bending_moment,
         twist, torsional_moment), its distance in [0, length of its boom].
-    name : str
-        modelIdentifier and file stem; must contain ``native`` and be a C identifier.
+    name : str, optional
+        modelIdentifier and file stem; must contain ``native`` and be a C identifier.  Default
+        ``flexsat_native_plant`` (FMI 2.0), ``flexsat_native_plant_fmi3`` (FMI 3.0: both builds can
+        share a folder).
     compiler : str, optional
         C compiler (default ``$CC``, else ``cc``).
     nominal_input : float
         The input magnitude (N, N m) that sets the states' nominal values (Model Exchange:
         importers derive each state's absolute tolerance from them, abstol = tolerance * nominal).
         Default 1e-3, the scale of the ATS-D microthruster and attitude torques.
+    fmi_version : int
+        2 (default): FMI 2.0, ``flexsat_native_plant.c``; 3: FMI 3.0 Model Exchange and
+        Co-Simulation, ``flexsat_native_plant_fmi3.c``, from the same generated ``modal_data.h``, with
+        the same variables and value references plus the independent variable ``time``.
 
     Returns
     -------
@@ -1069,14 +1206,24 @@ def build_native_fmu(satellite=None, modes=DEFAULT_MODES, zeta=DEFAULT_ZETA, out
     NativeBuildError
         A build step failed.
     """
-    return _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, API_LABELS)
+    return _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, API_LABELS,
+                  fmi_version)
 
 
-def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, labels):
+def _check_fmi_version(fmi_version, label):
+    if isinstance(fmi_version, bool) or fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"{label} must be 2 (FMI 2.0) or 3 (FMI 3.0), got {fmi_version!r}")
+    return int(fmi_version)
+
+
+def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_input, labels, fmi_version=2):
     from statespace import Satellite, Station
     from statespace.general_satellite import GeneralSatellite
 
     # every check first: nothing is computed, created or compiled for a request that will be refused
+    fmi_version = _check_fmi_version(fmi_version, labels.get("fmi_version", "fmi_version"))
+    if name is None:
+        name = MODEL_IDENTIFIER if fmi_version == 2 else MODEL_IDENTIFIER_FMI3
     name = _check_name(name, labels["name"])
     modes = _check_modes(modes, labels["modes"])
     zeta = _check_zeta(zeta, labels["zeta"])
@@ -1092,7 +1239,7 @@ def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_in
                          for s in _check_stations(stations, satellite.to_si(), labels["stations"]))
     compiler_source = labels["compiler"] if compiler is not None else "$CC" if os.environ.get("CC") else None
     compiler = find_compiler(compiler, labels["compiler"])
-    platform_name, extension = _platform()
+    platform_name, extension = _platform() if fmi_version == 2 else _platform_fmi3()
 
     with output_folder(out_dir, labels["out_dir"]) as out:
         target = out / f"{name}.fmu"
@@ -1113,22 +1260,32 @@ def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_in
                                  f"default {NOMINAL_INPUT!r})")
             vr = _layout(data)
             data_hash = _data_hash(data)
-            template = TEMPLATE.read_bytes()
+            if fmi_version == 2:
+                source_name, template = SOURCE_NAME, TEMPLATE.read_bytes()
+                headers = {h: fmi_header(h) for h in FMI_HEADERS}
+                describe = _model_description
+            else:
+                source_name, template = SOURCE_NAME_FMI3, TEMPLATE_FMI3.read_bytes()
+                headers = {h: fmi3_header(h) for h in FMI3_HEADERS}
+                describe = _model_description_fmi3
             guid = _fingerprint(_header(data, vr, GUID_PLACEHOLDER, name, data_hash),
-                                _model_description(data, vr, GUID_PLACEHOLDER, name), template, nominal_input)
+                                describe(data, vr, GUID_PLACEHOLDER, name), template, nominal_input,
+                                headers=None if fmi_version == 2 else headers.values())
             header = _header(data, vr, guid, name, data_hash)
-            description = _model_description(data, vr, guid, name)
+            description = describe(data, vr, guid, name)
             with tempfile.TemporaryDirectory(prefix="flexsat_native_") as tmp:
                 root = Path(tmp)
                 sources = root / "sources"
                 sources.mkdir()
-                (sources / SOURCE_NAME).write_bytes(template)
+                (sources / source_name).write_bytes(template)
                 (sources / HEADER_NAME).write_text(header, encoding="ascii")
-                for header_name in FMI_HEADERS:
-                    (sources / header_name).write_bytes(fmi_header(header_name))
+                for header_name, text in headers.items():
+                    (sources / header_name).write_bytes(text)
+                if fmi_version == 3:
+                    (sources / "buildDescription.xml").write_bytes(_build_description_fmi3(name))
                 binaries = root / "binaries" / platform_name
                 binaries.mkdir(parents=True)
-                _compile(compiler, sources, binaries / f"{name}{extension}", compiler_source)
+                _compile(compiler, sources, binaries / f"{name}{extension}", compiler_source, source_name)
                 (root / "modelDescription.xml").write_bytes(description)
                 written = partial / target.name
                 with zipfile.ZipFile(written, "w", zipfile.ZIP_DEFLATED) as archive:
@@ -1236,13 +1393,14 @@ NATIVE_OPTIONS = (("satellite", "--satellite"), ("modes", "--modes"), ("zeta", "
                   ("nominal_input", "--nominal-input"), ("name", "--name"))
 
 
-def add_arguments(parser, out=True):
+def add_arguments(parser, out=True, fmi=True):
     """Add the native build's options to `parser`.
 
     With ``out=False`` only the native-specific ones (``--satellite``, ``--modes``, ``--zeta``,
     ``--station``, ``--nominal-input``, ``--name``), for a parser that already has ``--out`` and
     ``--cc`` (``python -m fmu build --native``); `run` reads ``args.out`` and ``args.cc``.  Every
     native option is ``None`` (``--station``: empty) when not given; `run` supplies the defaults.
+    With ``fmi=True`` also ``--fmi {2,3}`` (the plant FMU's FMI version; `run` reads ``args.fmi``, None: 2).
     """
     if out:
         parser.add_argument("--out", required=True, metavar="DIR",
@@ -1267,7 +1425,12 @@ def add_arguments(parser, out=True):
                         help="input magnitude (N, N m) behind the states' nominal values, which importers use "
                              f"for absolute tolerances in Model Exchange (default {NOMINAL_INPUT:g})")
     parser.add_argument("--name",
-                        help=f"modelIdentifier and file stem, must contain 'native' (default {MODEL_IDENTIFIER})")
+                        help=f"modelIdentifier and file stem, must contain 'native' (default {MODEL_IDENTIFIER}; "
+                             f"with --fmi 3 {MODEL_IDENTIFIER_FMI3})")
+    if fmi:
+        parser.add_argument("--fmi", type=int, choices=FMI_VERSIONS, metavar="{2,3}",
+                            help="FMI version of the plant FMU: 2 (default) or 3 (FMI 3.0 Model Exchange and "
+                                 "Co-Simulation, from the same modal data)")
     return parser
 
 
@@ -1329,8 +1492,9 @@ def _run(args):
             return 2
         path = _build(satellite, DEFAULT_MODES if args.modes is None else args.modes,
                       DEFAULT_ZETA if args.zeta is None else args.zeta, args.out, stations,
-                      MODEL_IDENTIFIER if args.name is None else args.name, getattr(args, "cc", None),
-                      NOMINAL_INPUT if args.nominal_input is None else args.nominal_input, CLI_LABELS)
+                      args.name, getattr(args, "cc", None),
+                      NOMINAL_INPUT if args.nominal_input is None else args.nominal_input, CLI_LABELS,
+                      getattr(args, "fmi", None) or 2)
     except (NativeBuildError, OSError, ValueError, ArithmeticError) as error:
         print(f"error: {one_line(error)}", file=sys.stderr)
         return 1
@@ -1345,7 +1509,8 @@ def main(argv=None):
     """``python -m fmu.native --out DIR [--satellite FILE.toml] [--modes N] [--zeta Z] ...``"""
     parser = add_arguments(_OneLineParser(
         prog="python -m fmu.native",
-        description="Build the Python-free plant FMU (FMI 2.0 Model Exchange and Co-Simulation, compiled C)."))
+        description="Build the Python-free plant FMU (FMI 2.0, or with --fmi 3 FMI 3.0; Model Exchange and "
+                    "Co-Simulation, compiled C)."))
     return run(parser.parse_args(argv))
 
 

@@ -10,7 +10,9 @@ importer that applies one named set applies them all).  The master's step is
 in two annotations of the default experiment: the Open Simulation Platform's
 ``osp:FixedStepAlgorithm`` (which libcosim needs) and flexsat's own, with
 the stepping order.  Any SSP 1.0 tool can load the whole loop;
-``python -m fmu ssp`` writes it from the command line.
+``python -m fmu ssp`` writes it from the command line, ``--native`` with
+the compiled C FMUs (`fmu.native_loop.NATIVE_FMUS`, the same connectors),
+a loop that runs without Python.
 
 `simulate` runs it with `fmpy.ssp.simulation.simulate_ssp`.  Two things to
 know about that master:
@@ -87,7 +89,7 @@ def _parameter_units(fmu_path):
     return {v.name: (v.type, v.unit) for v in md.modelVariables if v.causality == "parameter"}
 
 
-def write_ssp(path, fmu_folder, spec, stop_time=None):
+def write_ssp(path, fmu_folder, spec, stop_time=None, fmus=None):
     """Write the closed loop of `spec` as an SSP file.
 
     Parameters
@@ -95,12 +97,18 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
     path : str or Path
         The ``.ssp`` to write.
     fmu_folder : str or Path
-        Folder with the FMUs of `fmu.master.FMUS` (``python -m fmu build``).
+        Folder with the FMUs of `fmus` (``python -m fmu build``).
     spec : fmu.master.LoopSpec
         Parameters of the bindings; ``spec.dt`` is recorded as the step size
-        in an annotation (SSD 1.0 has no place for it).
+        in an annotation (SSD 1.0 has no place for it).  For the native FMUs,
+        a `fmu.native_loop.NativeLoopSpec` (the native plant's parameters are
+        ``n_modes`` and ``zeta``).
     stop_time : float, optional
         ``DefaultExperiment/@stopTime`` (s).
+    fmus : dict, optional
+        role (plant, controller, thruster) -> FMU file name in `fmu_folder`;
+        default `fmu.master.FMUS` (the pythonfmu ones);
+        `fmu.native_loop.NATIVE_FMUS` packs the native (compiled C) loop.
 
     Returns
     -------
@@ -111,7 +119,10 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
                          "slew): the SSP file has no connectors for the thruster chain or the attitude "
                          "reference; run the actuated loop with fmu.master.cosimulate")
     path, fmu_folder = Path(path), Path(fmu_folder)
-    sources = {role: fmu_folder / name for role, name in FMUS.items()}
+    fmus = FMUS if fmus is None else fmus
+    if set(fmus) != set(FMUS):
+        raise ValueError(f"fmus must name the FMU of each of {', '.join(FMUS)}, got {sorted(fmus)}")
+    sources = {role: fmu_folder / name for role, name in fmus.items()}
     for role, source in sources.items():
         if not source.is_file():
             raise ValueError(f"{role} FMU not found: {source} (build the FMUs with `python -m fmu build`)")
@@ -126,7 +137,7 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
     for role in ("thruster", "plant", "controller"):
         component = SubElement(elements, _q("ssd", "Component"),
                                {"name": role, "type": "application/x-fmu-sharedlibrary",
-                                "source": f"resources/{FMUS[role]}"})
+                                "source": f"resources/{fmus[role]}"})
         connectors = SubElement(component, _q("ssd", "Connectors"))
         for name, kind, unit in CONNECTORS[role]:
             connector = SubElement(connectors, _q("ssd", "Connector"), {"name": name, "kind": kind})
@@ -182,7 +193,7 @@ def write_ssp(path, fmu_folder, spec, stop_time=None):
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.writestr("SystemStructure.ssd", xml)
         for role, source in sources.items():
-            archive.write(source, f"resources/{FMUS[role]}")
+            archive.write(source, f"resources/{fmus[role]}")
     return path
 
 

@@ -437,3 +437,65 @@ def test_fmu_state_round_trips(native, role, inputs):
         slave.freeInstance()
     assert first == again
     assert any(any(v != 0 for v in row) for row in first)
+
+
+# -- the native loop as an SSP file -----------------------------------------------------------------------
+
+def test_the_native_ssp_runs_in_fmpy_as_the_pythonfmu_ssp(native_dir, fmu_dir, tmp_path):
+    """Consistency check: the native loop's SSP file in fmpy's SSP master against the pythonfmu loop's
+    (the same Jacobi master and loop; the FMUs agree to 1e-12 step by step, see above), 1000 steps:
+    measured 1.7e-15."""
+    from fmpy.ssp.ssd import read_ssd
+
+    from fmu.master import FMUS
+    from fmu.ssp import binding_parameter_set, simulate, write_ssp
+    steps = 1000
+    native_spec, python_spec = NativeLoopSpec.ats_d_hold(), LoopSpec.ats_d_hold()
+    path = write_ssp(tmp_path / "native.ssp", native_dir, native_spec, fmus=NATIVE_FMUS)
+    read_ssd(str(path))                                        # the SSD 1.0 schema
+    with zipfile.ZipFile(path) as archive:
+        assert sorted(archive.namelist()) == ["SystemStructure.ssd"] + sorted(
+            f"resources/{name}" for name in NATIVE_FMUS.values())
+    bound = {p.name: p.value for p in binding_parameter_set(path).parameters}
+    assert bound["plant.n_modes"] == "10" and "plant.boom_length" not in bound    # compiled in
+    compiled = simulate(path, steps, native_spec.dt)
+    python = simulate(write_ssp(tmp_path / "python.ssp", fmu_dir, python_spec), steps, python_spec.dt)
+    difference = relative_difference(compiled.signals, python.signals)
+    assert max(difference.values()) < TOLERANCE, difference
+    assert np.max(np.abs(compiled.signals["attitude"])) > 0 and np.max(np.abs(compiled.signals["torque"])) > 0
+    with pytest.raises(ValueError, match="must name the FMU of each of plant, controller, thruster"):
+        write_ssp(tmp_path / "x.ssp", native_dir, native_spec, fmus={"plant": NATIVE_FMUS["plant"]})
+    with pytest.raises(ValueError, match="flexsat_native_plant.fmu has no parameter"):
+        write_ssp(tmp_path / "x.ssp", native_dir, python_spec, fmus=NATIVE_FMUS)
+    assert FMUS["plant"] not in NATIVE_FMUS.values()
+
+
+def _ssp_command(*args):
+    return subprocess.run([sys.executable, "-m", "fmu", "ssp", *map(str, args)], cwd=REPO, capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_ssp_command_packs_the_native_loop(native_dir, fmu_dir, tmp_path):
+    """`python -m fmu ssp --native`: from built FMUs, or building them (plant of --modes modes)."""
+    from fmu.ssp import binding_parameter_set
+    path = tmp_path / "loop.ssp"
+    run = _ssp_command("--native", "--fmus", native_dir, "--out", path, "--modes", 6)
+    assert run.returncode == 0, run.stderr
+    with zipfile.ZipFile(path) as archive:
+        assert sorted(archive.namelist()) == ["SystemStructure.ssd"] + sorted(
+            f"resources/{name}" for name in NATIVE_FMUS.values())
+    assert {p.name: p.value for p in binding_parameter_set(path).parameters}["plant.n_modes"] == "6"
+    run = _ssp_command("--native", "--fmus", native_dir, "--out", tmp_path / "x.ssp", "--modes", 12)
+    assert run.returncode == 2 and "was built with 10 modes" in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.ssp").exists()
+    run = _ssp_command("--native", "--fmus", fmu_dir, "--out", tmp_path / "x.ssp")
+    assert run.returncode == 2 and "lacks flexsat_native_" in run.stderr and "build --native" in run.stderr
+    built = tmp_path / "built.ssp"
+    run = _ssp_command("--native", "--out", built, "--modes", 4, "--zeta", 0.002)
+    assert run.returncode == 0, run.stderr
+    with zipfile.ZipFile(built) as archive:
+        archive.extract(f"resources/{NATIVE_FMUS['plant']}", tmp_path)
+    description = read_model_description(str(tmp_path / "resources" / NATIVE_FMUS["plant"]))
+    assert [int(v.max) for v in description.modelVariables if v.name == "n_modes"] == [4]
+    bound = {p.name: p.value for p in binding_parameter_set(built).parameters}
+    assert bound["plant.n_modes"] == "4" and float(bound["plant.zeta"]) == 0.002
