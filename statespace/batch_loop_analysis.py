@@ -17,10 +17,10 @@ __all__ = ["batch_analyze_loop"]
 import control
 import numpy as np
 
-from .frequency_response import _frequency_grid, _modal_data, _pole_brackets, _undamped_sum, _undamped_terms, \
-    brentq_all, check_frequencies, check_signal, siso_evaluator
-from .loop_analysis import _EDGE_GAIN, _MOST_DECADES, _batch_analysis, _closed_loop_of, _coupled_matrices, \
-    _decades_between, _realization, _response_of
+from .frequency_response import _modal_data, _pole_brackets, _undamped_sum, _undamped_terms, brentq_all, \
+    check_signal, siso_evaluator
+from .loop_analysis import _batch_analysis, _closed_loop_of, _coupled_matrices, \
+    _decades_between, _default_grid, _realization, _response_of, _widened_edges
 from .plant import check_modal_plant
 
 #: padded modal blocks x frequencies of one evaluation chunk (complex temporaries of about 4 MB)
@@ -77,12 +77,7 @@ def batch_analyze_loop(plants, controller, output="attitude", input="torque"):
         return pair_at(w, np.broadcast_to(sample, w.shape)) * controller_at(1j * w)
 
     anti = _batch_anti_resonances(data)
-    omegas = []
-    for pair_data, zeros in zip(data, anti):
-        base = _frequency_grid(pair_data, None, points=4000, anti=zeros)
-        omegas.append(check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])),
-                                        limit=None))
-    omegas = _widened(loop_at, omegas)
+    omegas = _widened(loop_at, [_default_grid(d, None, zeros) for d, zeros in zip(data, anti)])
     controller_matrices = _realization(controller)
     stable = _stable([_closed_loop_of(_coupled_matrices(pair), controller_matrices) for pair in pairs])
     flexible = [d[0][d[0] > 0] for d in data]
@@ -173,19 +168,7 @@ def _batch_anti_resonances(data):
 def _widened(loop_at, omegas):
     """Each grid with `enclosing_decades`' frequencies added, every band widened in the same rounds."""
     low, high = np.array([w[0] for w in omegas]), np.array([w[-1] for w in omegas])
-    lowest, highest = low.copy(), high.copy()
-    widening = np.arange(len(omegas))
-    for _ in range(_MOST_DECADES):
-        widening = widening[np.abs(loop_at(lowest[widening], widening)) <= _EDGE_GAIN]
-        if not widening.size:
-            break
-        lowest[widening] /= 10
-    widening = np.arange(len(omegas))
-    for _ in range(_MOST_DECADES):
-        widening = widening[np.abs(loop_at(highest[widening], widening)) >= 1 / _EDGE_GAIN]
-        if not widening.size:
-            break
-        highest[widening] *= 10
+    lowest, highest = _widened_edges(loop_at, low, high)
     return [np.unique(np.concatenate([w, _decades_between(lo, hi, a, b)]))
             for w, lo, hi, a, b in zip(omegas, low, high, lowest, highest)]
 

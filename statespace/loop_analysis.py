@@ -229,8 +229,7 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     data = _modal_data(pair)       # the pair's modal form, read once (the plant is checked above)
     default_grid = omega is None
     if omega is None:
-        base = _frequency_grid(data, band, points=4000)
-        omega = check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])), limit=None)
+        omega = _default_grid(data, band)
     else:
         omega = check_frequencies(omega)
 
@@ -246,6 +245,14 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     poles = np.linalg.eigvals(_closed_loop_matrix(pair, controller))
     w_n = data[0]
     return _analysis(loop_at, omega, w_n[w_n > 0], bool(np.all(poles.real < 0)))
+
+
+def _default_grid(data, band, anti=None):
+    """The plant's modal grid (4000 log-spaced points) over `band`, with the midpoint of each interval.
+
+    `data`: the SISO pair's `_modal_data`; `anti`: its anti-resonances, when found already."""
+    base = _frequency_grid(data, band, points=4000, anti=anti)
+    return check_frequencies(np.unique(np.concatenate([base, np.sqrt(base[1:] * base[:-1])])), limit=None)
 
 
 #: |L| beyond which a band edge cannot have a gain crossover beyond it nearby: the loop's gain must
@@ -280,18 +287,35 @@ def enclosing_decades(loop_at, low, high, upper_limit=None):
     ndarray
         Log-spaced frequencies (200 per decade) in the decades added; empty when none is needed.
     """
-    lowest, highest = low, high
+    lowest, highest = _widened_edges(lambda w, sample: loop_at(w), np.array([low], float),
+                                     np.array([high], float), upper_limit)
+    return _decades_between(low, high, lowest[0], highest[0])
+
+
+def _widened_edges(loop_at, low, high, upper_limit=None):
+    """`enclosing_decades`' widened bands of many loops, every band widened in the same rounds.
+
+    `loop_at(omega, sample)`: the loop of `sample[k]` at `omega[k]`; `low`,
+    `high`: each loop's band (arrays).  Returns (lowest, highest), arrays.
+    """
+    lowest, highest = low.copy(), high.copy()
+    widening = np.arange(low.size)
     for _ in range(_MOST_DECADES):
-        if abs(loop_at(lowest)[0]) > _EDGE_GAIN:
+        widening = widening[np.abs(loop_at(lowest[widening], widening)) <= _EDGE_GAIN]
+        if not widening.size:
             break
-        lowest /= 10
+        lowest[widening] /= 10
+    widening = np.arange(high.size)
     for _ in range(_MOST_DECADES):
-        if abs(loop_at(highest)[0]) < 1 / _EDGE_GAIN or (upper_limit is not None and highest >= upper_limit):
+        gain = np.abs(loop_at(highest[widening], widening))
+        below = highest[widening] < upper_limit if upper_limit is not None else True
+        widening = widening[(gain >= 1 / _EDGE_GAIN) & below]
+        if not widening.size:
             break
-        highest *= 10
+        highest[widening] *= 10
     if upper_limit is not None:
-        highest = min(highest, upper_limit)
-    return _decades_between(low, high, lowest, highest)
+        highest = np.minimum(highest, upper_limit)
+    return lowest, highest
 
 
 def _decades_between(low, high, lowest, highest):
