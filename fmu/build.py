@@ -71,7 +71,11 @@ of its slave script and carries everything it needs to run, in
   absolute imports of each other (``from statespace.validation import ...``
   in ``controllers``) are rewritten to the renamed packages (`rewrite_imports`),
 - ``requirements.txt`` (numpy, scipy, control: the importer's Python must
-  have them; ``pythonfmu deploy`` installs them).
+  have them; ``pythonfmu deploy`` installs them),
+- ``flexsat_python_runtime.txt``, the Python the FMU was built with (its
+  shared libpython, PYTHONHOME, standard library and site-packages:
+  `python_runtime_record`), which the status shim starts in an importer
+  without Python (a C host on the same machine).
 
 ``<tag>`` is the FMU's short name and a hash of all the source code the
 FMUs carry (``plant_1a2b3c4d5e``), and for an FMU carrying the configuration
@@ -95,9 +99,14 @@ no way to return fmi2Error.  Each FMU's binary is therefore the small status
 shim compiled from ``fmu/shim/status_shim.c`` (needs a C compiler: ``$CC``
 or ``cc``), which loads the unmodified pythonfmu binary shipped beside it
 (``binaries/<platform>/pythonfmu-export.so``) and returns fmi2Error for a
-call during which the slave logged an error.  The shim is built for the
-build machine's platform only; other platforms' pythonfmu binaries are left
-out, so an FMU never claims a platform whose status semantics differ.
+call during which the slave logged an error.  In an importer without
+Python (a C host) it also starts the Python recorded in
+``resources/flexsat_python_runtime.txt`` before loading pythonfmu's
+binary, which needs the Python C API in the process, and else makes
+fmi2Instantiate fail with a message saying what to install or rebuild.
+The shim is built for the build machine's platform only; other platforms'
+pythonfmu binaries are left out, so an FMU never claims a platform whose
+status semantics differ.
 
 pythonfmu version: the slaves compensate for the reference counting of
 pythonfmu 0.7.0's binary (see fmu/slaves/flexsat_plant.py), which every FMU
@@ -123,7 +132,7 @@ complete, and two builds into the same folder at once do not collide
 
 __all__ = ["build_fmus", "FMUS", "THREE_AXIS_MODELS", "source_tag", "SUPPORTED_PYTHONFMU", "configure_plant",
            "build_wheel_fmu", "WHEEL_FMU", "PlantConfiguration", "read_satellite", "thruster_fmu_problem",
-           "PLANT_RESOURCE", "BuildError",
+           "PLANT_RESOURCE", "RUNTIME_RECORD", "python_runtime_record", "BuildError",
            "fingerprint_guid", "finish_model_description", "flexsat_version"]
 
 import ast
@@ -497,8 +506,8 @@ def compile_shim(dest, compiler=None):
     compiler = compiler or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if not compiler:
         raise BuildError("no C compiler found (set CC): it is needed to build the FMUs' status shim")
-    command = [compiler, "-std=c99", "-O2", "-Wall", "-fPIC", "-shared", "-pthread", "-fvisibility=hidden",
-               f"-I{headers}", f'-DINNER_LIBRARY="{INNER_LIBRARY}.{extension}"', str(SHIM_SOURCE),
+    command = [compiler, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-fPIC", "-shared", "-pthread",
+               "-fvisibility=hidden", f"-I{headers}", f'-DINNER_LIBRARY="{INNER_LIBRARY}.{extension}"', str(SHIM_SOURCE),
                "-o", str(dest)]
     if platform.startswith("linux"):
         command.append("-ldl")
@@ -664,14 +673,74 @@ def finish_model_description(text, inputs):
     return text
 
 
+#: the record of the Python runtime in every FMU's resources (read by the status shim in a host without Python)
+RUNTIME_RECORD = "flexsat_python_runtime.txt"
+RUNTIME_FORMAT = "flexsat-python-runtime 1"
+
+
+def _shared_libpython():
+    """The shared libpython of this interpreter, or None (a static build has none)."""
+    import sysconfig
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
+        return None
+    libdir, soname = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
+    if not libdir or not soname:
+        return None
+    # Debian's and Ubuntu's Pythons keep it in the multiarch folder below LIBDIR
+    for folder in (libdir, os.path.join(libdir, sysconfig.get_config_var("MULTIARCH") or "")):
+        if os.path.isfile(os.path.join(folder, soname)):
+            return os.path.join(folder, soname)
+    return None
+
+
+def python_runtime_record():
+    """The text of ``resources/flexsat_python_runtime.txt``: the Python this build runs on.
+
+    A pythonfmu binary uses the Python C API of the process that loads it;
+    in a process without Python the status shim loads and starts the
+    runtime named here (see fmu/shim/status_shim.c): ``library``, the
+    shared libpython (empty for a Python without one); ``home``,
+    PYTHONHOME (``sys.base_prefix``, with ``:sys.base_exec_prefix`` when
+    that differs); ``stdlib``, the standard library (the shim checks its
+    ``os.py`` before starting Python, which aborts the process without
+    it); one ``path`` line per site-packages folder of this interpreter
+    (a venv's: numpy, scipy and control; pythonfmu itself is in the FMU's
+    resources), which become PYTHONPATH.  One ``key value`` per line.
+    """
+    import site
+    import sysconfig
+    home = sys.base_prefix if sys.base_exec_prefix == sys.base_prefix else \
+        f"{sys.base_prefix}:{sys.base_exec_prefix}"
+    entries = [("version", f"{sys.version_info[0]}.{sys.version_info[1]}"),
+               ("library", _shared_libpython() or ""), ("home", home), ("stdlib", sysconfig.get_path("stdlib"))]
+    seen = set()
+    for folder in site.getsitepackages():
+        if folder not in seen and os.path.isdir(folder):
+            seen.add(folder)
+            entries.append(("path", folder))
+    lines = ["# The Python runtime this FMU was built with (flexsat fmu/build.py). The FMU's binary, the",
+             "# status shim, starts it in a host process without Python (a C importer).",
+             f"format {RUNTIME_FORMAT}"]
+    for key, value in entries:
+        if "\n" in value or "\r" in value or (key == "path" and ":" in value):
+            raise BuildError(f"the Python {key} {value!r} cannot be recorded in {RUNTIME_RECORD} (it holds a line "
+                             f"break{' or a colon' if key == 'path' else ''}): build with a Python installed "
+                             f"elsewhere")
+        lines.append(f"{key} {value}")
+    return "\n".join(lines) + "\n"
+
+
 def _install_shim(built, dest, model_identifier, shim):
     """Write `dest` from the FMU `built`: the shim becomes the binary, pythonfmu's binary moves beside it.
 
-    The model description gets its GUID and ``generationTool``
+    The Python runtime record (`python_runtime_record`) is added to the
+    resources.  The model description gets its GUID and ``generationTool``
     (`finish_model_description`): the GUID's inputs are every file of the
     FMU but the binaries (the staged sources, the pythonfmu copy, the
-    resources such as the satellite file), pythonfmu's binary and the
-    shim's source.  Written to a unique temporary file beside `dest`, then
+    resources such as the satellite file and the runtime record: another
+    Python gives another GUID, since the binary loads it), pythonfmu's
+    binary and the shim's source.  Written to a unique temporary file
+    beside `dest`, then
     moved onto it in one step; the temporary file is removed if anything
     fails.
     """
@@ -684,8 +753,13 @@ def _install_shim(built, dest, model_identifier, shim):
             names = source.namelist()
             if binary not in names:
                 raise BuildError(f"pythonfmu wrote no {binary} into {built.name} (platform {platform})")
+            record = f"resources/{RUNTIME_RECORD}"
+            if record in names:
+                raise BuildError(f"{built.name} already has a {record}: a staged file must not take its name")
+            runtime = python_runtime_record().encode("utf-8")
             inputs = [(name, source.read(name)) for name in names
                       if not name.startswith("binaries/") and name != "modelDescription.xml"]
+            inputs.append((record, runtime))
             inputs += [(inner, source.read(binary)), (str(SHIM_SOURCE.relative_to(REPO)), SHIM_SOURCE.read_bytes())]
             for item in source.infolist():
                 if item.filename.startswith("binaries/"):
@@ -694,6 +768,7 @@ def _install_shim(built, dest, model_identifier, shim):
                 if item.filename == "modelDescription.xml":
                     data = finish_model_description(data.decode("utf-8"), inputs).encode("utf-8")
                 target.writestr(item, data)
+            target.writestr(record, runtime)
             target.writestr(inner, source.read(binary))
             target.write(shim, binary)
         os.chmod(rewritten, 0o644)

@@ -66,15 +66,44 @@
  * loading the binary -- so it runs before the binary's static destructors --
  * that calls finalizePythonInterpreter once while the state is valid; the
  * two later releases then find an empty pointer and do nothing.
+ *
+ * Python runtime: pythonfmu's binary does not link libpython; it expects the
+ * importer's process to provide the Python C API (fmpy's Python does).  In
+ * a process without it (a C importer) dlopen of the inner binary fails with
+ * "undefined symbol: _Py_NoneStruct".  So before the first load of the inner
+ * binary, if no Py_IsInitialized is visible in the process, the shim starts
+ * the Python the FMU was built with, as recorded by fmu/build.py in
+ * resources/flexsat_python_runtime.txt (found through fmi2Instantiate's
+ * fmuResourceLocation): it checks the recorded libpython, standard library
+ * (its os.py) and path entries (the venv's site-packages: numpy, scipy,
+ * control) before loading anything -- Py_Initialize aborts the process when
+ * it cannot find its standard library, and a libpython once loaded would
+ * hide a later fix from this check --, dlopens libpython with RTLD_GLOBAL
+ * (the inner binary's undefined symbols then resolve to it), and calls
+ * Py_InitializeEx(0) with PYTHONHOME and PYTHONPATH set to the recorded
+ * values for that call only (the importer's environment, which its child
+ * processes inherit, is restored at once; 0: the importer keeps its signal
+ * handlers).  It then releases the GIL, as pythonfmu's own initialization
+ * does, since pythonfmu takes it with PyGILState_Ensure in every call.
+ * pythonfmu finds the interpreter initialized and leaves it alone; nobody
+ * finalizes it: Py_Finalize at exit runs scipy's module teardown
+ * (scipy._lib._uarray's globals_free), which reads memory it has freed and
+ * crashed about one exit in five when pythonfmu finalized an interpreter in
+ * a C host; the process's exit releases everything anyway.  Where the
+ * runtime cannot be started, fmi2Instantiate returns NULL and logs what is
+ * missing and what to install or rebuild.  A process that already has the
+ * Python C API (fmpy) takes none of this path.
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <errno.h>
 #include <limits.h>
 #include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "fmi2Functions.h"
 
@@ -125,16 +154,254 @@ static void set_model_identifier(const char *library)
     model_identifier[n] = '\0';
 }
 
-/* Load the inner binary from this library's own folder; NULL on success, else a message (under load_lock). */
-static const char *load_inner_locked(char *message, size_t size)
+/* ---------------------------------------------------------------- Python runtime (see the header) */
+
+#define RUNTIME_RECORD "flexsat_python_runtime.txt"    /* written by fmu/build.py (`python_runtime_record`) */
+#define RUNTIME_FORMAT "flexsat-python-runtime 1"
+#define RUNTIME_PATH_SIZE 4096
+#define REBUILD "or rebuild the FMU with `python -m fmu build` on this machine"
+
+static struct {
+    char version[32];
+    char library[RUNTIME_PATH_SIZE];
+    char home[RUNTIME_PATH_SIZE];
+    char stdlib[RUNTIME_PATH_SIZE];
+    char pythonpath[4 * RUNTIME_PATH_SIZE];     /* the recorded path entries, ':'-separated (PYTHONPATH) */
+} runtime;                                      /* under load_lock */
+
+static const char *fail(char *message, size_t size, const char *format, ...)
+{
+    va_list args;
+    va_start(args, format);
+    vsnprintf(message, size, format, args);
+    va_end(args);
+    return message;
+}
+
+static int is_file(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+static int is_folder(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+static int hex_digit(char c)
+{
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+/* The local path of fmuResourceLocation (a file URI, percent-decoded, or a plain path, as pythonfmu also
+ * accepts), without trailing '/'; 0 if it is empty, names another host, or does not fit `size`. */
+static int resources_folder(const char *location, char *out, size_t size)
+{
+    const char *p = location;
+    size_t n = 0;
+    if (strncmp(p, "file://", 7) == 0) {
+        p += 7;
+        if (strncmp(p, "localhost/", 10) == 0) p += 9;
+        if (*p != '/') return 0;
+    } else if (strncmp(p, "file:/", 6) == 0) {
+        p += 5;
+    }
+    for (; *p; p++) {
+        char c = *p;
+        if (c == '%') {
+            int high = hex_digit(p[1]), low = high < 0 ? -1 : hex_digit(p[2]);
+            if (low < 0 || (high == 0 && low == 0)) return 0;
+            c = (char)(16 * high + low);
+            p += 2;
+        }
+        if (n + 1 >= size) return 0;
+        out[n++] = c;
+    }
+    while (n > 1 && out[n - 1] == '/') n--;
+    out[n] = '\0';
+    return n > 0;
+}
+
+static int copy_value(char *target, size_t size, const char *value)
+{
+    if (strlen(value) >= size) return 0;
+    strcpy(target, value);
+    return 1;
+}
+
+/* Read the runtime record `record` into `runtime`; NULL on success, else a message. */
+static const char *read_runtime_locked(const char *record, char *message, size_t size)
+{
+    char line[RUNTIME_PATH_SIZE + 16];
+    int number = 0, format_seen = 0;
+    size_t used = 0;
+    const char *problem = NULL;
+    FILE *file = fopen(record, "r");
+
+    memset(&runtime, 0, sizeof runtime);
+    if (file == NULL)
+        return fail(message, size, "status shim: this process has no Python runtime, and %s, the record of the "
+                    "Python this FMU was built with, cannot be read (%s): " REBUILD, record, strerror(errno));
+    while (problem == NULL && fgets(line, sizeof line, file) != NULL) {
+        size_t n = strlen(line);
+        char *value;
+        number++;
+        if (n > 0 && line[n - 1] == '\n') line[--n] = '\0';
+        else if (!feof(file)) { problem = "line too long"; break; }
+        if (line[0] == '#' || line[0] == '\0') continue;
+        value = strchr(line, ' ');
+        if (value == NULL) { problem = "expected 'key value'"; break; }
+        *value++ = '\0';
+        if (!format_seen) {
+            if (strcmp(line, "format") != 0 || strcmp(value, RUNTIME_FORMAT) != 0)
+                problem = "the first line must be 'format " RUNTIME_FORMAT "'";
+            format_seen = 1;
+        } else if (strcmp(line, "version") == 0) {
+            if (!copy_value(runtime.version, sizeof runtime.version, value)) problem = "version too long";
+        } else if (strcmp(line, "library") == 0) {
+            if (!copy_value(runtime.library, sizeof runtime.library, value)) problem = "library path too long";
+        } else if (strcmp(line, "home") == 0) {
+            if (!copy_value(runtime.home, sizeof runtime.home, value)) problem = "home path too long";
+        } else if (strcmp(line, "stdlib") == 0) {
+            if (!copy_value(runtime.stdlib, sizeof runtime.stdlib, value)) problem = "stdlib path too long";
+        } else if (strcmp(line, "path") == 0) {
+            size_t length = strlen(value);
+            if (length == 0 || strchr(value, ':') != NULL) problem = "a path entry is empty or holds ':' "
+                                                                      "(PYTHONPATH cannot carry it)";
+            else if (length >= RUNTIME_PATH_SIZE || used + length + 2 > sizeof runtime.pythonpath)
+                problem = "path entries too long";
+            else {
+                if (used > 0) runtime.pythonpath[used++] = ':';
+                memcpy(runtime.pythonpath + used, value, length + 1);
+                used += length;
+            }
+        } else {
+            problem = "unknown key";
+        }
+    }
+    if (problem == NULL && ferror(file)) problem = "read error";
+    fclose(file);
+    if (problem == NULL && !format_seen) problem = "empty";
+    if (problem == NULL && (runtime.version[0] == '\0' || runtime.home[0] == '\0' || runtime.stdlib[0] == '\0'))
+        problem = "version, home or stdlib missing";
+    if (problem != NULL)
+        return fail(message, size, "status shim: this process has no Python runtime, and %s, the record of the "
+                    "Python this FMU was built with, is not valid (line %d: %s): " REBUILD, record, number, problem);
+    return NULL;
+}
+
+/* The Python C API functions the shim calls (it links no libpython: looked up in the loaded one). */
+typedef int python_is_initialized(void);
+typedef void python_initialize_ex(int);
+typedef void *python_save_thread(void);
+
+/* Restore the environment variable `name` to `old` (NULL: unset) and free `old`. */
+static void restore_variable(const char *name, char *old)
+{
+    if (old != NULL) setenv(name, old, 1);
+    else unsetenv(name);
+    free(old);
+}
+
+static char *saved_variable(const char *name)
+{
+    const char *value = getenv(name);
+    return value ? strdup(value) : NULL;
+}
+
+/* Start the recorded Python runtime unless the process has the Python C API already (under load_lock). */
+static const char *start_python_locked(const char *location, char *message, size_t size)
+{
+    char folder[RUNTIME_PATH_SIZE], record[RUNTIME_PATH_SIZE + 64], landmark[RUNTIME_PATH_SIZE + 16];
+    python_is_initialized *is_initialized;
+    python_initialize_ex *initialize;
+    python_save_thread *save_thread;
+    const char *failure, *name, *slash;
+    char *old_home, *old_path;
+    void *handle;
+
+    if (dlsym(RTLD_DEFAULT, "Py_IsInitialized") != NULL) return NULL;
+    if (location == NULL || !resources_folder(location, folder, sizeof folder))
+        return fail(message, size, "status shim: this process has no Python runtime, and fmuResourceLocation = "
+                    "\"%s\" is not a local file URI, so the record of the FMU's Python (resources/" RUNTIME_RECORD
+                    ") cannot be found: pass the URI of the extracted FMU's resources folder",
+                    location ? location : "(NULL)");
+    snprintf(record, sizeof record, "%s/" RUNTIME_RECORD, folder);
+    failure = read_runtime_locked(record, message, size);
+    if (failure != NULL) return failure;
+    slash = strrchr(runtime.library, '/');
+    name = slash ? slash + 1 : "libpython";
+    if (runtime.library[0] == '\0')
+        return fail(message, size, "status shim: this process has no Python runtime, and the Python %s this FMU "
+                    "was built with has no shared libpython (%s): a host without Python needs one: rebuild the FMU "
+                    "with a Python %s built with --enable-shared, or run it from a Python importer (fmpy)",
+                    runtime.version, record, runtime.version);
+    if (!is_file(runtime.library))
+        return fail(message, size, "status shim: this process has no Python runtime, and %s not found at %s "
+                    "(recorded in %s): install Python %s with a shared libpython there, " REBUILD, name,
+                    runtime.library, record, runtime.version);
+    snprintf(landmark, sizeof landmark, "%s/os.py", runtime.stdlib);
+    if (!is_file(landmark))
+        return fail(message, size, "status shim: the standard library of the Python %s this FMU was built with "
+                    "is missing: no %s (recorded in %s): install Python %s there (PYTHONHOME %s), " REBUILD,
+                    runtime.version, landmark, record, runtime.version, runtime.home);
+    for (const char *entry = runtime.pythonpath; *entry; ) {
+        size_t length = strcspn(entry, ":");
+        char path[RUNTIME_PATH_SIZE];
+        memcpy(path, entry, length);
+        path[length] = '\0';
+        if (!is_folder(path))
+            return fail(message, size, "status shim: the Python path entry %s recorded in %s is not a folder: it "
+                        "held the packages the FMU imports (numpy, scipy, control): recreate it (pip install "
+                        "numpy scipy control into that environment), " REBUILD, path, record);
+        entry += length + (entry[length] == ':');
+    }
+    handle = dlopen(runtime.library, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE);
+    if (handle == NULL)
+        return fail(message, size, "status shim: this process has no Python runtime, and %s (recorded in %s) "
+                    "cannot be loaded: %s: install Python %s with a shared libpython there, " REBUILD,
+                    runtime.library, record, dlerror(), runtime.version);
+    *(void **)(&is_initialized) = dlsym(handle, "Py_IsInitialized");
+    *(void **)(&initialize) = dlsym(handle, "Py_InitializeEx");
+    *(void **)(&save_thread) = dlsym(handle, "PyEval_SaveThread");
+    if (is_initialized == NULL || initialize == NULL || save_thread == NULL)
+        return fail(message, size, "status shim: %s (recorded in %s) is not a Python runtime: it lacks "
+                    "Py_InitializeEx or PyEval_SaveThread: install Python %s with a shared libpython there, "
+                    REBUILD, runtime.library, record, runtime.version);
+    if (is_initialized()) return NULL;
+    old_home = saved_variable("PYTHONHOME");
+    old_path = saved_variable("PYTHONPATH");
+    setenv("PYTHONHOME", runtime.home, 1);
+    if (runtime.pythonpath[0] != '\0') setenv("PYTHONPATH", runtime.pythonpath, 1);
+    else unsetenv("PYTHONPATH");
+    initialize(0);
+    restore_variable("PYTHONHOME", old_home);
+    restore_variable("PYTHONPATH", old_path);
+    (void)save_thread();            /* the main thread state is never restored: the interpreter is never finalized */
+    return NULL;
+}
+
+/* ---------------------------------------------------------------- loading the inner binary */
+
+/* Load the inner binary from this library's own folder, after starting the Python runtime it needs if the
+ * process has none; NULL on success, else a message (under load_lock). */
+static const char *load_inner_locked(const char *location, char *message, size_t size)
 {
     Dl_info info;
     char path[4096];
-    const char *slash;
+    const char *slash, *failure;
     size_t folder;
 
     if (inner_handle != NULL) return NULL;
-    if (dladdr((void *)&load_inner_locked, &info) == 0 || info.dli_fname == NULL) {
+    failure = start_python_locked(location, message, size);
+    if (failure != NULL) return failure;
+    /* an object of this library, not a function: ISO C has no function-to-object pointer conversion */
+    if (dladdr((const void *)model_identifier, &info) == 0 || info.dli_fname == NULL) {
         snprintf(message, size, "status shim: cannot locate its own library file");
         return message;
     }
@@ -154,7 +421,7 @@ static const char *load_inner_locked(char *message, size_t size)
         return message;
     }
 #define RESOLVE(name) \
-    inner.name = (name##TYPE *)dlsym(handle, #name); \
+    *(void **)(&inner.name) = dlsym(handle, #name); \
     if (inner.name == NULL) { \
         snprintf(message, size, "status shim: %s lacks %s", path, #name); \
         dlclose(handle); \
@@ -168,11 +435,11 @@ static const char *load_inner_locked(char *message, size_t size)
     return NULL;
 }
 
-static const char *load_inner(char *message, size_t size)
+static const char *load_inner(const char *location, char *message, size_t size)
 {
     const char *failure;
     pthread_mutex_lock(&load_lock);
-    failure = load_inner_locked(message, size);
+    failure = load_inner_locked(location, message, size);
     pthread_mutex_unlock(&load_lock);
     return failure;
 }
@@ -354,7 +621,7 @@ const char *fmi2GetVersion(void) { return fmi2Version; }
 static void instantiate_error(const fmi2CallbackFunctions *functions, fmi2String instanceName,
                               const char *format, ...)
 {
-    char text[MESSAGE_SIZE], escaped[2 * MESSAGE_SIZE];
+    char text[4 * MESSAGE_SIZE], escaped[8 * MESSAGE_SIZE];     /* room for the runtime messages' paths */
     size_t n = 0;
     va_list args;
     if (functions == NULL || functions->logger == NULL) return;
@@ -375,7 +642,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean visible, fmi2Boolean loggingOn)
 {
     char message[4600];
-    const char *failure = load_inner(message, sizeof message);
+    const char *failure = load_inner(fmuResourceLocation, message, sizeof message);
     Shim *s;
 
     if (failure != NULL) {
