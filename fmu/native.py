@@ -26,6 +26,10 @@ The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
   Co-Simulation steps each mode exactly with the input held over the step
   (the closed-form zero-order hold of `statespace.discretization.zoh_blocks`,
   ported to C), for any communication step size.
+- ``sources/flexsat_native_plant_core.h`` (fixed, from ``fmu/native/``): the
+  model both FMI versions share (outputs, derivatives, the zero-order-hold
+  step, truncation to n_modes, checks, FMU-state serialization), included by
+  the template; shipped in the FMI 2.0 and the FMI 3.0 FMU.
 - ``sources/fmi2*.h``: the FMI 2.0 headers (fmpy's copies; in fmi2Functions.h
   the standard ``FMI2_FUNCTION_PREFIX`` rule, which fmpy's copy disables, is
   restored, so that a source-FMU importer can link several FMUs statically).
@@ -37,21 +41,23 @@ The FMU is generated from ``statespace.plant(satellite.to_si(), modes, zeta)``
 FMI 3.0 (``--fmi 3``, ``build_native_fmu(..., fmi_version=3)``; default name
 ``flexsat_native_plant_fmi3``, so that both builds can share a folder): the
 same generated ``sources/modal_data.h`` (`_header`, the same modal data),
-compiled with ``fmu/native/flexsat_native_plant_fmi3.c``, whose
-Co-Simulation does the FMI 2.0 template's arithmetic operation for
-operation (tests/test_native_fmi3.py checks the two builds bit for bit);
+compiled with ``fmu/native/flexsat_native_plant_fmi3.c``, which includes
+the FMI 2.0 template's model header (``flexsat_native_plant_core.h``), so
+that both run the same arithmetic (tests/test_native_fmi3.py checks the two
+builds bit for bit);
 Model Exchange and Co-Simulation (no event mode, no intermediate update,
 never an early return); the variables, value references, causality,
 variability, units, display units, bounds and dependencies of the FMI 2.0
 build (`_variables`, `_structure`), ``n_modes`` an Int32, plus the
 independent variable ``time`` [s] at the value reference after all the
-others; instantiationToken the fingerprint (of the FMI 3.0 template,
-description and headers); ``binaries/x86_64-linux/<name>.so`` (FMI 3.0's
-platform tuple), the standard's headers ``sources/fmi3*.h`` (fmpy's copies,
-unchanged, with their BSD-2 license) and ``sources/buildDescription.xml``
-naming the source.  Every function of fmi3Functions.h is exported; those
-the FMU does not provide (clocks, configuration mode, directional and
-adjoint derivatives, Scheduled Execution, variable types it has none of)
+others; instantiationToken the fingerprint (of the FMI 3.0 template, the
+shared model header, description and headers);
+``binaries/x86_64-linux/<name>.so`` (FMI 3.0's platform tuple), the
+standard's headers ``sources/fmi3*.h`` (fmpy's copies, unchanged, with
+their BSD-2 license) and ``sources/buildDescription.xml`` naming the
+source.  Every function of fmi3Functions.h is exported; those the FMU
+does not provide (clocks, configuration mode, directional and adjoint
+derivatives, Scheduled Execution, variable types it has none of)
 return fmi3Error with a logged message.
 
 Variables: ``zeta`` (parameter, tunable), ``n_modes`` (parameter, fixed,
@@ -110,9 +116,10 @@ version of the installed project flexsat (else pyproject.toml's).
 
 The GUID is a fingerprint (`_fingerprint`): a UUID (version 8) from the
 sha256 of the generated modal_data.h and the model description (each with
-the GUID left out), the C template, the FMI headers, the nominal input and
-the compiler flags: two identical builds get the same GUID (reproducible),
-builds that differ in any of these (e.g. the nominal input) different ones.
+the GUID left out), the C template and the shared model header
+(``CORE_HEADER``), the FMI headers, the nominal input and the compiler
+flags: two identical builds get the same GUID (reproducible), builds that
+differ in any of these (e.g. the nominal input) different ones.
 
 The states' ``nominal`` values (and fmi2GetNominalsOfContinuousStates) are
 each mode's response to a ``nominal_input`` (default 1e-3 N or N m) on its
@@ -188,6 +195,8 @@ HERE = Path(__file__).resolve().parent
 TEMPLATE_DIR = HERE / "native"
 TEMPLATE = TEMPLATE_DIR / "flexsat_native_plant.c"
 SOURCE_NAME = "flexsat_native_plant.c"
+#: the model both templates include (FMI-version independent), shipped beside them in sources/
+CORE_HEADER = TEMPLATE_DIR / "flexsat_native_plant_core.h"
 HEADER_NAME = "modal_data.h"
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 MODEL_IDENTIFIER = "flexsat_native_plant"
@@ -1141,13 +1150,13 @@ def _compile(compiler, sources, output, source=None, source_name=SOURCE_NAME):
 def _fingerprint(header, description, template, nominal_input, headers=None):
     """The GUID: a UUID (version 8, RFC 9562: custom) from the sha256 of every build input that changes the
     binary or its data: the generated modal_data.h and the model description (each with `GUID_PLACEHOLDER`
-    for the GUID), the C template, the FMI headers, the nominal input and the compiler flags.  Identical
-    builds get the same GUID; any other build another one.  `headers`: the FMI headers' bytes (default the FMI
-    2.0 headers; the FMI 3.0 build passes its own)."""
+    for the GUID), the C template, the model header it includes (`CORE_HEADER`), the FMI headers, the nominal
+    input and the compiler flags.  Identical builds get the same GUID; any other build another one.  `headers`:
+    the FMI headers' bytes (default the FMI 2.0 headers; the FMI 3.0 build passes its own)."""
     digest = hashlib.sha256()
     flags = compile_command("CC", "SOURCE", "OUTPUT")[1:-4] + ["-lm"]     # without the compiler and the paths
     headers = [fmi_header(h) for h in FMI_HEADERS] if headers is None else list(headers)
-    parts = [header.encode("ascii"), description, template, *headers,
+    parts = [header.encode("ascii"), description, template, CORE_HEADER.read_bytes(), *headers,
              repr(float(nominal_input)).encode(), " ".join(flags).encode()]
     for part in parts:      # each part's length first: no two different lists of parts hash alike
         digest.update(len(part).to_bytes(8, "little") + part)
@@ -1278,6 +1287,7 @@ def _build(satellite, modes, zeta, out_dir, stations, name, compiler, nominal_in
                 sources = root / "sources"
                 sources.mkdir()
                 (sources / source_name).write_bytes(template)
+                (sources / CORE_HEADER.name).write_bytes(CORE_HEADER.read_bytes())     # found beside the template
                 (sources / HEADER_NAME).write_text(header, encoding="ascii")
                 for header_name, text in headers.items():
                     (sources / header_name).write_bytes(text)

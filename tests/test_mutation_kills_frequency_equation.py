@@ -154,3 +154,15 @@ def test_family_roots_below_a_small_upper_is_empty_or_the_lowest():
     boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
     assert family_roots(boundary, upper=0.5).size == 0
     np.testing.assert_allclose(family_roots(boundary, upper=2.0), CLAMPED_FREE[:1], rtol=1e-13)
+
+
+def test_a_count_that_jumps_by_two_at_one_frequency_is_a_named_error():
+    """What a double root presents to _isolate: a cell whose count rises by two, no subdivision of it
+    separating the two.  Here a cell [15, 16] of the clamped-free boom (no root: the fourth is at
+    10.996, the fifth at 14.137 and the sixth at 17.279) handed with counts 5 and 7: every split
+    leaves the jump of two in its last piece, and after 60 rounds _isolate says why it gave up."""
+    from statespace.frequency_equation import _isolate, roots_below
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    assert list(roots_below(np.array([15.0, 16.0]), boundary)) == [5, 5]
+    with pytest.raises(RuntimeError, match=r"^could not separate the roots: multiple root\?$"):
+        _isolate(boundary, np.array([15.0]), np.array([16.0]), np.array([5]), np.array([7]))

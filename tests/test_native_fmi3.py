@@ -214,8 +214,8 @@ def test_zip_layout_and_interfaces(fmu3, description3):
     names = zipfile.ZipFile(fmu3).namelist()
     assert LIBRARY in names                                  # FMI 3.0 platform tuple
     assert not any(n.startswith("binaries/linux64") for n in names)
-    for source in ("flexsat_native_plant_fmi3.c", "modal_data.h", "fmi3Functions.h", "fmi3FunctionTypes.h",
-                   "fmi3PlatformTypes.h", "buildDescription.xml"):
+    for source in ("flexsat_native_plant_fmi3.c", "flexsat_native_plant_core.h", "modal_data.h",
+                   "fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h", "buildDescription.xml"):
         assert f"sources/{source}" in names
     with zipfile.ZipFile(fmu3) as archive:
         for header in ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"):   # the standard's

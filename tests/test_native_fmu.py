@@ -218,8 +218,8 @@ def test_validate_fmu_reports_no_problem(ats_d_fmu):
 def test_fmu_contents_and_interfaces(ats_d_fmu, description):
     names = zipfile.ZipFile(ats_d_fmu).namelist()
     assert "binaries/linux64/flexsat_native_plant.so" in names
-    for source in ("flexsat_native_plant.c", "modal_data.h", "fmi2Functions.h", "fmi2FunctionTypes.h",
-                   "fmi2TypesPlatform.h"):
+    for source in ("flexsat_native_plant.c", "flexsat_native_plant_core.h", "modal_data.h", "fmi2Functions.h",
+                   "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"):
         assert f"sources/{source}" in names
     assert not any(n.startswith("resources/") for n in names), "a native FMU needs no resources"
     me, cs = description.modelExchange, description.coSimulation

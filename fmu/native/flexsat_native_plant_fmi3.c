@@ -13,11 +13,10 @@
  * - Co-Simulation (no event mode, no intermediate update, never an early return): fmi3DoStep steps
  *   every block exactly with the input held over the step, in closed form for any step size.
  *
- * The Co-Simulation arithmetic is that of the FMI 2.0 build operation for operation (the same
- * formulas of the zero-order hold, the same order of the sums), so both builds give the same doubles;
- * tests/test_native_fmi3.py compares them bit for bit, which is what keeps the two files in step.
- * (The FMI 2.0 file's vectorised loops are rewritten here as plain loops: its comments show that the
- * order of every sum, and so every rounding, is that of these loops.)
+ * The model (the instance, outputs, derivatives, the zero-order hold, the truncation to n_modes, the
+ * checks of a value or an FMU state, the serialization) is flexsat_native_plant_core.h, which the FMI
+ * 2.0 build includes too: both builds run the same arithmetic, so they give the same doubles
+ * (tests/test_native_fmi3.py compares them bit for bit).  This file is the FMI 3.0 API layer on it.
  *
  * FMI 3.0 differences from the 2.0 build: no memory callbacks (calloc/free), the logger takes no
  * instance name and no format string, the independent variable "time" has a value reference of its
@@ -39,7 +38,8 @@
  * Calling sequence: instantiated -> initialization mode -> event mode <-> continuous-time mode
  * (Model Exchange) or step mode (Co-Simulation) -> terminated; fmi3Reset returns to instantiated.
  *
- * Build a binary FMU:  cc -std=c99 -O2 -shared -fPIC -fvisibility=hidden flexsat_native_plant_fmi3.c -lm
+ * Build a binary FMU (flexsat_native_plant_core.h and modal_data.h beside this file):
+ *     cc -std=c99 -O2 -shared -fPIC -fvisibility=hidden flexsat_native_plant_fmi3.c -lm
  * For static linking define FMI3_FUNCTION_PREFIX (the standard header's rule), e.g. <modelIdentifier>_.
  */
 
@@ -55,86 +55,45 @@
 #include "fmi3Functions.h"
 #include "modal_data.h"
 
-#define NB FLEXSAT_N_BLOCKS
-#define NX FLEXSAT_N_STATES
-#define NU FLEXSAT_N_INPUTS
-#define NY FLEXSAT_N_OUTPUTS
-#define NC FLEXSAT_N_REAL_CONSTANTS
-#define VR_TIME (FLEXSAT_VR_DERIVATIVE0 + (unsigned)NX)
-#define TEXT_(x) #x
-#define TEXT(x) TEXT_(x)
-
 #define INSTANCE_MAGIC 0x464c5833u  /* "FLX3" */
 #define STATE_MAGIC 0x464c5834u
-#define FREED_MAGIC 0xdeadf1e5u
-#define MESSAGE_SIZE 640
-
 #define SERIAL_MAGIC "FLXNAT3"      /* 8 bytes with its NUL: not readable as a 2.0 build's state */
 #define SERIAL_VERSION 1u
-#define SERIAL_BYTE_ORDER 0x01020304u
-#define SERIAL_GUID_SIZE 48
-#define SERIAL_HEADER_SIZE (8 + 7 * 4 + SERIAL_GUID_SIZE)
-#define SERIAL_SIZE (SERIAL_HEADER_SIZE + 8 * (2 + NU + NX))
+/* the words of this FMI version in the core's messages */
+#define FMI_PREFIX "fmi3"
+#define REAL_NAME "Float64"
+#define INTEGER_NAME "Int32"
+#define VR_NAME "valueReferences"
+#define STEP_WHEN "in step mode"
+#define SERIAL_FMU_NAME "flexsat native FMI 3.0 FMU"
+#define STATE_NAME "FMUState"
+#define TOKEN_NAME "instantiation token"
+#define STEP_MODE_NAME "step mode"
+#define ERROR_STATE_NAME "error state (after an earlier fmi3Error: only fmi3Get*, FMU states, " \
+                         "fmi3Reset and fmi3FreeInstance are allowed)"
 
-enum {
-    MODE_INSTANTIATED = 1 << 0,
-    MODE_INITIALIZATION = 1 << 1,
-    MODE_EVENT = 1 << 2,          /* Model Exchange */
-    MODE_CONTINUOUS = 1 << 3,     /* Model Exchange */
-    MODE_STEP = 1 << 4,           /* Co-Simulation */
-    MODE_TERMINATED = 1 << 5,
-    MODE_ERROR = 1 << 6
-};
-#define MODE_ANY (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_STEP \
-                  | MODE_TERMINATED | MODE_ERROR)
-#define MODE_ME_READABLE (MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS | MODE_TERMINATED | MODE_ERROR)
-#define MODE_READABLE (MODE_ME_READABLE | MODE_STEP)
-
-enum { TYPE_ME = 0, TYPE_CS = 1 };
-
+/* what an instance keeps of the importer's callbacks (FMI 3.0 has no memory callbacks: calloc/free) */
 typedef struct {
-    int mode;
-    int n_modes;
-    double time;
-    double zeta;
-    double u[NU];
-    double x[NX];           /* q_0, dq_0, q_1, dq_1, ... */
-} Dynamic;
-
-typedef struct {
-    unsigned magic;
-    int type;
-    Dynamic d;
-} SavedState;
-
-typedef struct {
-    unsigned magic;
-    int type;
-    char *name;
     fmi3LogMessageCallback logger;
     fmi3InstanceEnvironment environment;
-    int logging_on, log_errors, log_warnings, log_calls;
-    Dynamic d;
-    /* exact zero-order hold of the last step size, zeta and n_modes */
-    int cache_valid;
-    double cache_h, cache_zeta;
-    int cache_n_modes;
-    double phi11[NB], phi12[NB], phi21[NB], phi22[NB];
-    double gamma_b_q[NU][NB], gamma_b_v[NU][NB];
-    double x_next[NX];
-} Instance;
+} Callbacks;
+
+/* the instance, the model and the FMU state: shared with the FMI 2.0 build */
+#include "flexsat_native_plant_core.h"
+
+#define VR_TIME (FLEXSAT_VR_DERIVATIVE0 + (unsigned)NX)
 
 /* -- logging ------------------------------------------------------------------------ */
 
 static void emit(Instance *s, fmi3Status status, const char *category, const char *format, va_list args) {
     char text[MESSAGE_SIZE];
-    if (!s->logger) return;
+    if (!s->callbacks.logger) return;
     vsnprintf(text, sizeof text, format, args);
-    s->logger(s->environment, status, category, text);
+    s->callbacks.logger(s->callbacks.environment, status, category, text);
 }
 
 static void log_call(Instance *s, const char *function) {
-    if (s->logging_on && s->log_calls && s->logger) s->logger(s->environment, fmi3OK, "logCalls", function);
+    if (s->logging_on && s->log_calls && s->callbacks.logger) s->callbacks.logger(s->callbacks.environment, fmi3OK, "logCalls", function);
 }
 
 /* Log an error, enter the error state, return fmi3Error. */
@@ -170,64 +129,16 @@ static void warn(Instance *s, const char *format, ...) {
 }
 
 /* A double, the shortest of %.15g / %.17g that reads back exactly. */
-static const char *number(double value, char *buffer, size_t size) {
-    snprintf(buffer, size, "%.15g", value);
-    if (value == value && strtod(buffer, NULL) != value) snprintf(buffer, size, "%.17g", value);
-    return buffer;
-}
+/* The instance of a call, checked (the instance, its interface type, the calling sequence): a failure is
+ * logged and returns fmi3Error (and enters the error state, but for a pointer that is not an instance). */
+#define GET_INSTANCE(function, modes) GET_TYPED_INSTANCE(function, -1, modes)
 
-static int is_finite(double value) {
-    return isfinite(value) != 0;
-}
-
-static const char *mode_name(int mode) {
-    switch (mode) {
-    case MODE_INSTANTIATED: return "instantiated";
-    case MODE_INITIALIZATION: return "initialization mode";
-    case MODE_EVENT: return "event mode";
-    case MODE_CONTINUOUS: return "continuous-time mode";
-    case MODE_STEP: return "step mode";
-    case MODE_TERMINATED: return "terminated";
-    case MODE_ERROR: return "error state (after an earlier fmi3Error: only fmi3Get*, FMU states, "
-                            "fmi3Reset and fmi3FreeInstance are allowed)";
-    default: return "unknown";
-    }
-}
-
-static const char *type_name(int type) {
-    return type == TYPE_ME ? "Model Exchange" : "Co-Simulation";
-}
-
-static Instance *instance_of(fmi3Instance c) {
-    Instance *s = (Instance *)c;
-    if (!s || s->magic != INSTANCE_MAGIC) return NULL;
-    return s;
-}
-
-static int allowed(Instance *s, const char *function, int modes) {
-    if (s->d.mode & modes) return 1;
-    fail(s, "%s: not allowed in %s (illegal call sequence)", function, mode_name(s->d.mode));
-    return 0;
-}
-
-static int require_type(Instance *s, const char *function, int type) {
-    if (s->type == type) return 1;
-    fail(s, "%s is a %s function; this instance was instantiated for %s", function, type_name(type),
-         type_name(s->type));
-    return 0;
-}
-
-#define GET_INSTANCE(function, modes)                      \
-    Instance *s = instance_of(instance);                   \
-    if (!s) return fmi3Error;                              \
-    log_call(s, function);                                 \
-    if (!allowed(s, function, modes)) return fmi3Error;
-
-#define GET_TYPED_INSTANCE(function, type, modes)                                    \
-    Instance *s = instance_of(instance);                                             \
-    if (!s) return fmi3Error;                                                        \
-    log_call(s, function);                                                           \
-    if (!require_type(s, function, type) || !allowed(s, function, modes)) return fmi3Error;
+#define GET_TYPED_INSTANCE(function, type, modes)                                        \
+    char sequence_problem[MESSAGE_SIZE];                                                 \
+    Instance *s = instance_of(instance);                                                 \
+    if (!s) return fmi3Error;                                                            \
+    log_call(s, function);                                                               \
+    if (call_problem(s, function, type, modes, sequence_problem)) return fail(s, "%s", sequence_problem);
 
 #define NOT_NULL(pointer, function, what)                                          \
     if (!(pointer)) return fail(s, "%s: %s must not be NULL", function, what);
@@ -238,180 +149,15 @@ static int require_type(Instance *s, const char *function, int type) {
         return fail(s, "%s: nValues = %u, expected nValueReferences = %u (every variable of this FMU " \
                        "is a scalar)", function, (unsigned)nValues, (unsigned)nValueReferences);
 
-/* -- the model ---------------------------------------------------------------------- */
-
-static int kept_blocks(const Dynamic *d) {
-    return FLEXSAT_N_RIGID + d->n_modes;
-}
-
-static void set_start_values(Instance *s) {
-    int k;
-    s->d.time = 0.0;
-    s->d.n_modes = FLEXSAT_N_FLEXIBLE;
-    s->d.zeta = FLEXSAT_ZETA_DEFAULT;
-    for (k = 0; k < NU; k++) s->d.u[k] = 0.0;
-    for (k = 0; k < NX; k++) s->d.x[k] = 0.0;
-    s->cache_valid = 0;
-}
-
-static int zeta_in_range(double zeta) {
-    return is_finite(zeta) && zeta >= 0.0 && zeta < 1.0;
-}
-
-/* y_k = 0, then += C[k][2j] q_j + C[k][2j + 1] dq_j for j = 0, 1, ...: the FMI 2.0 build's order */
-static double output(const Instance *s, int k) {
-    double y = 0.0;
-    int j, kept = kept_blocks(&s->d);
-    for (j = 0; j < kept; j++)
-        y += flexsat_c_position[k][j] * s->d.x[2 * j] + flexsat_c_velocity[k][j] * s->d.x[2 * j + 1];
-    return y;
-}
-
-static double generalized_force(const Instance *s, int j) {
-    double f = 0.0;
-    int i;
-    for (i = 0; i < NU; i++) f += flexsat_b[j][i] * s->d.u[i];
-    return f;
-}
-
-static double derivative(const Instance *s, int k) {
-    int j = k / 2;
-    double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
-    double damping;
-    if (j >= kept_blocks(&s->d)) return 0.0;
-    if (k % 2 == 0) return v;
-    damping = flexsat_omega[j] == 0.0 ? 0.0 : s->d.zeta;
-    return -flexsat_omega_sq[j] * q - 2.0 * damping * flexsat_omega[j] * v + generalized_force(s, j);
-}
-
-/* 1 - exp(-a) (1 + a), a >= 0, without cancellation */
-static double one_minus_exp_times_one_plus(double a) {
-    if (a < 0.1) {
-        double s2 = a * a, s3 = s2 * a, s4 = s3 * a, s5 = s4 * a, s6 = s5 * a, s7 = s6 * a;
-        return s2 / 2 - s3 / 3 + s4 / 8 - s5 / 30 + s6 / 144 - s7 / 840;
-    }
-    return -expm1(-a) - a * exp(-a);
-}
-
-/* 1 - sin(c)/c without cancellation */
-static double one_minus_sinc(double c) {
-    if (fabs(c) < 0.1) {
-        double s2 = c * c, s4 = s2 * s2, s6 = s4 * s2, s8 = s6 * s2;
-        return s2 / 6 - s4 / 120 + s6 / 5040 - s8 / 362880;
-    }
-    return 1 - sin(c) / c;
-}
-
-/* The exact zero-order hold of every kept block for step h (statespace.discretization.zoh_blocks).
- * Returns -1, or the first block whose factors are not finite (the cache is then invalid). */
-static int compute_zoh(Instance *s, double h) {
-    int j, i, finite, kept = kept_blocks(&s->d);
-    for (j = 0; j < NB; j++) {
-        double w = flexsat_omega[j];
-        double phi[4];
-        double gamma_q, gamma_v;
-        if (j >= kept) {
-            s->phi11[j] = s->phi12[j] = s->phi21[j] = s->phi22[j] = 0.0;
-            for (i = 0; i < NU; i++) s->gamma_b_q[i][j] = s->gamma_b_v[i][j] = 0.0;
-            continue;
-        }
-        if (w == 0.0) {
-            phi[0] = 1.0; phi[1] = h; phi[2] = 0.0; phi[3] = 1.0;
-            gamma_q = h * h / 2;
-            gamma_v = h;
-        } else {
-            double z = s->d.zeta;
-            double wd = w * sqrt(1 - z * z);
-            double a = z * w * h, cc = wd * h;
-            double decay = exp(-a);
-            double cosine = cos(cc);
-            double sinc = cc == 0.0 ? 1.0 : sin(cc) / cc;
-            double half = sin(cc / 2);
-            double one_minus_phi11;
-            phi[0] = decay * (cosine + a * sinc);
-            phi[1] = decay * h * sinc;
-            phi[2] = -(w * w) * phi[1];
-            phi[3] = decay * (cosine - a * sinc);
-            /* 1 - phi11 = [1 - e^-a (1 + a)] + a e^-a (1 - sinc c) + 2 e^-a sin^2(c/2): no cancellation */
-            one_minus_phi11 = one_minus_exp_times_one_plus(a) + a * decay * one_minus_sinc(cc)
-                              + 2 * decay * (half * half);
-            gamma_q = one_minus_phi11 / (w * w);
-            gamma_v = phi[1];
-        }
-        s->phi11[j] = phi[0]; s->phi12[j] = phi[1]; s->phi21[j] = phi[2]; s->phi22[j] = phi[3];
-        finite = is_finite(phi[0]) && is_finite(phi[1]) && is_finite(phi[2]) && is_finite(phi[3]);
-        for (i = 0; i < NU; i++) {
-            s->gamma_b_q[i][j] = gamma_q * flexsat_b[j][i];
-            s->gamma_b_v[i][j] = gamma_v * flexsat_b[j][i];
-            finite = finite && is_finite(s->gamma_b_q[i][j]) && is_finite(s->gamma_b_v[i][j]);
-        }
-        if (!finite) {
-            s->cache_valid = 0;
-            return j;
-        }
-    }
-    s->cache_valid = 1;
-    s->cache_h = h;
-    s->cache_zeta = s->d.zeta;
-    s->cache_n_modes = s->d.n_modes;
-    return -1;
-}
-
-/* One step into x_next: q' = Phi_11 q + Phi_12 dq, then q' += (Gamma_1 b_j)_i u_i for i = 0, 1, ...
- * (dq' the same).  Returns -1, or the first state that is not finite. */
-static int advance(Instance *s) {
-    int j, i, k;
-    for (j = 0; j < NB; j++) {
-        const double q = s->d.x[2 * j], v = s->d.x[2 * j + 1];
-        double qn = s->phi11[j] * q + s->phi12[j] * v;
-        double vn = s->phi21[j] * q + s->phi22[j] * v;
-        for (i = 0; i < NU; i++) {
-            qn += s->gamma_b_q[i][j] * s->d.u[i];
-            vn += s->gamma_b_v[i][j] * s->d.u[i];
-        }
-        /* a dropped block: zero factors give +-0; its states are held at +0 */
-        s->x_next[2 * j] = j < kept_blocks(&s->d) ? qn : 0.0;
-        s->x_next[2 * j + 1] = j < kept_blocks(&s->d) ? vn : 0.0;
-    }
-    for (k = 0; k < NX; k++)
-        if (!is_finite(s->x_next[k])) return k;
-    return -1;
-}
-
 /* -- value references ---------------------------------------------------------------- */
 
-enum { VAR_NONE, VAR_ZETA, VAR_INPUT, VAR_OUTPUT, VAR_CONSTANT, VAR_STATE, VAR_DERIVATIVE, VAR_TIME };
-
-static int in_range(fmi3ValueReference vr, unsigned first, unsigned count, int *index) {
-    if (vr < first || vr >= first + count) return 0;
-    *index = (int)(vr - first);
-    return 1;
-}
-
+/* the kind of a Float64 variable: those of the 2.0 build, and the independent variable time */
 static int float_kind(fmi3ValueReference vr, int *index) {
-    *index = 0;
-    if (vr == FLEXSAT_VR_ZETA) return VAR_ZETA;
-    if (vr == VR_TIME) return VAR_TIME;
-    if (in_range(vr, FLEXSAT_VR_INPUT0, NU, index)) return VAR_INPUT;
-    if (in_range(vr, FLEXSAT_VR_OUTPUT0, NY, index)) return VAR_OUTPUT;
-    if (in_range(vr, FLEXSAT_VR_CONSTANT0, NC, index)) return VAR_CONSTANT;
-    if (in_range(vr, FLEXSAT_VR_STATE0, NX, index)) return VAR_STATE;
-    if (in_range(vr, FLEXSAT_VR_DERIVATIVE0, NX, index)) return VAR_DERIVATIVE;
-    *index = -1;
-    return VAR_NONE;
-}
-
-static const char *float_name(int kind, int index) {
-    switch (kind) {
-    case VAR_ZETA: return "zeta";
-    case VAR_TIME: return "time";
-    case VAR_INPUT: return flexsat_input_names[index];
-    case VAR_OUTPUT: return flexsat_output_names[index];
-    case VAR_CONSTANT: return flexsat_constant_names[index];
-    case VAR_STATE: return flexsat_state_names[index];
-    case VAR_DERIVATIVE: return flexsat_derivative_names[index];
-    default: return "?";
+    if (vr == VR_TIME) {
+        *index = 0;
+        return VAR_TIME;
     }
+    return variable_kind(vr, index);
 }
 
 /* -- version, logging ------------------------------------------------------------------ */
@@ -495,14 +241,9 @@ static Instance *instantiate(const char *function, int type, fmi3String instance
         return NULL;
     }
     memcpy(s->name, instanceName, length + 1);
-    s->magic = INSTANCE_MAGIC;
-    s->type = type;
-    s->logger = logger;
-    s->environment = environment;
-    s->logging_on = s->log_calls = loggingOn ? 1 : 0;
-    s->log_errors = s->log_warnings = 1;
-    set_start_values(s);
-    s->d.mode = MODE_INSTANTIATED;
+    s->callbacks.logger = logger;
+    s->callbacks.environment = environment;
+    init_instance(s, type, loggingOn);
     log_call(s, function);
     return s;
 }
@@ -605,6 +346,7 @@ fmi3Status fmi3Terminate(fmi3Instance instance) {
 fmi3Status fmi3Reset(fmi3Instance instance) {
     GET_INSTANCE("fmi3Reset", MODE_ANY)
     set_start_values(s);
+    use_n_modes(s);
     s->d.mode = MODE_INSTANTIATED;
     return fmi3OK;
 }
@@ -616,18 +358,34 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     size_t k;
     int index, kind;
     char a[40];
+    int every_output = 0;    /* s->y holds every output of the present states */
     GET_INSTANCE("fmi3GetFloat64", MODE_READABLE)
     SCALARS("fmi3GetFloat64")
     if (nValueReferences == 0) return fmi3OK;
     NOT_NULL(valueReferences, "fmi3GetFloat64", "valueReferences[]")
     NOT_NULL(values, "fmi3GetFloat64", "values[]")
+    /* the usual call, several outputs only: every output at once (all_outputs: the same values as
+     * output()), then copied (a value that is not finite is reported by the general loop below) */
+    if (4 * nValueReferences >= (size_t)NY) {
+        for (k = 0; k < nValueReferences; k++)
+            if (valueReferences[k] - FLEXSAT_VR_OUTPUT0 >= (fmi3ValueReference)NY) break;
+        if (k == nValueReferences) {
+            all_outputs(s);
+            every_output = 1;
+            for (k = 0; k < nValueReferences; k++) {
+                values[k] = s->y[valueReferences[k] - FLEXSAT_VR_OUTPUT0];
+                if (!is_finite(values[k])) break;
+            }
+            if (k == nValueReferences) return fmi3OK;
+        }
+    }
     for (k = 0; k < nValueReferences; k++) {
         kind = float_kind(valueReferences[k], &index);
         switch (kind) {
         case VAR_ZETA: values[k] = s->d.zeta; break;
         case VAR_TIME: values[k] = s->d.time; break;
         case VAR_INPUT: values[k] = s->d.u[index]; break;
-        case VAR_OUTPUT: values[k] = output(s, index); break;
+        case VAR_OUTPUT: values[k] = every_output ? s->y[index] : output(s, index); break;
         case VAR_CONSTANT: values[k] = flexsat_real_constants[index]; break;
         case VAR_STATE: values[k] = s->d.x[index]; break;
         case VAR_DERIVATIVE: values[k] = derivative(s, index); break;
@@ -637,7 +395,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
         }
         if (!is_finite(values[k]))     /* only a computed value can be */
             return refuse(s, "fmi3GetFloat64: %s = %s is not finite (overflow: the states or inputs are too "
-                             "large); the instance is unchanged", float_name(kind, index),
+                             "large); the instance is unchanged", variable_name(kind, index),
                           number(values[k], a, sizeof a));
     }
     return fmi3OK;
@@ -646,8 +404,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                           size_t nValueReferences, const fmi3Float64 values[], size_t nValues) {
     size_t k;
-    int index, kind;
-    char a[40];
+    char problem[MESSAGE_SIZE];
     GET_INSTANCE("fmi3SetFloat64", MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_EVENT | MODE_CONTINUOUS
                  | MODE_STEP)
     SCALARS("fmi3SetFloat64")
@@ -656,59 +413,13 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     NOT_NULL(values, "fmi3SetFloat64", "values[]")
     /* every value checked first: a refused call changes nothing */
     for (k = 0; k < nValueReferences; k++) {
-        kind = float_kind(valueReferences[k], &index);
-        switch (kind) {
-        case VAR_INPUT:
-            if (!is_finite(values[k]))
-                return fail(s, "fmi3SetFloat64: %s = %s must be a finite number (value not taken)",
-                            float_name(kind, index), number(values[k], a, sizeof a));
-            break;
-        case VAR_ZETA:
-            if (!(s->d.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_EVENT | MODE_STEP)))
-                return fail(s, "fmi3SetFloat64: zeta is a tunable parameter: it can be set before and during "
-                               "initialization, in event mode or in step mode, not in %s", mode_name(s->d.mode));
-            if (!zeta_in_range(values[k]))
-                return fail(s, "fmi3SetFloat64: zeta = %s out of range [0, 1) (value not taken)",
-                            number(values[k], a, sizeof a));
-            break;
-        case VAR_STATE:
-            if (!(s->d.mode & (MODE_INSTANTIATED | MODE_INITIALIZATION)))
-                return fail(s, "fmi3SetFloat64: %s is a continuous state: its start value can be set only "
-                               "before or during initialization (use fmi3SetContinuousStates), not in %s",
-                            float_name(kind, index), mode_name(s->d.mode));
-            if (!is_finite(values[k]))
-                return fail(s, "fmi3SetFloat64: %s = %s must be a finite number (value not taken)",
-                            float_name(kind, index), number(values[k], a, sizeof a));
-            if (index / 2 >= kept_blocks(&s->d) && values[k] != 0.0)
-                return fail(s, "fmi3SetFloat64: %s = %s: flexible mode %d is dropped by n_modes = %d (accepted "
-                               "range 0 .. %d), its states are held at 0 (value not taken)",
-                            float_name(kind, index), number(values[k], a, sizeof a),
-                            index / 2 - FLEXSAT_N_RIGID + 1, s->d.n_modes, FLEXSAT_N_FLEXIBLE);
-            break;
-        case VAR_OUTPUT:
-        case VAR_DERIVATIVE:
-            return fail(s, "fmi3SetFloat64: %s is computed by the FMU and cannot be set", float_name(kind, index));
-        case VAR_TIME:
+        if (valueReferences[k] == VR_TIME)
             return fail(s, "fmi3SetFloat64: time is the independent variable: set by fmi3EnterInitializationMode, "
                            "fmi3SetTime (Model Exchange) or fmi3DoStep (Co-Simulation)");
-        case VAR_CONSTANT:
-            return fail(s, "fmi3SetFloat64: %s is a constant built into the generated code of this FMU; "
-                           "rebuild the FMU to change it", float_name(kind, index));
-        default:
-            if (valueReferences[k] == FLEXSAT_VR_N_MODES)
-                return fail(s, "fmi3SetFloat64: n_modes = %s: n_modes is an Int32 parameter, set by fmi3SetInt32 "
-                               "to an integer in 0 .. %d (value not taken)", number(values[k], a, sizeof a),
-                            FLEXSAT_N_FLEXIBLE);
-            return fail(s, "fmi3SetFloat64: valueReferences[%u] = %u is not the value reference of a Float64 "
-                           "variable", (unsigned)k, (unsigned)valueReferences[k]);
-        }
+        if (check_real(s, valueReferences[k], k, values[k], problem))
+            return fail(s, "fmi3SetFloat64: %s", problem);
     }
-    for (k = 0; k < nValueReferences; k++) {
-        kind = float_kind(valueReferences[k], &index);
-        if (kind == VAR_INPUT) s->d.u[index] = values[k];
-        else if (kind == VAR_ZETA) s->d.zeta = values[k];
-        else s->d.x[index] = index / 2 >= kept_blocks(&s->d) ? 0.0 : values[k];
-    }
+    for (k = 0; k < nValueReferences; k++) set_real(s, valueReferences[k], values[k]);
     return fmi3OK;
 }
 
@@ -736,7 +447,7 @@ fmi3Status fmi3GetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
 fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                         size_t nValueReferences, const fmi3Int32 values[], size_t nValues) {
     size_t k;
-    int m;
+    int m, j;
     char a[40];
     GET_INSTANCE("fmi3SetInt32", MODE_ANY & ~MODE_ERROR)
     SCALARS("fmi3SetInt32")
@@ -758,14 +469,14 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
                         FLEXSAT_N_FLEXIBLE);
     }
     m = (int)values[nValueReferences - 1];     /* the last one given holds */
-    for (k = 2 * (size_t)(FLEXSAT_N_RIGID + m); k < NX; k++)
-        if (s->d.x[k] != 0.0)
-            return fail(s, "fmi3SetInt32: n_modes = %d (accepted range 0 .. %d) would drop flexible mode %d, "
-                           "whose state %s = %s is not 0 (the states of a dropped mode are held at 0; value "
-                           "not taken)", m, FLEXSAT_N_FLEXIBLE, (int)(k / 2) - FLEXSAT_N_RIGID + 1,
-                        flexsat_state_names[k], number(s->d.x[k], a, sizeof a));
+    j = dropped_state_not_zero(s, m);
+    if (j >= 0)
+        return fail(s, "fmi3SetInt32: n_modes = %d (accepted range 0 .. %d) would drop flexible mode %d, "
+                       "whose state %s = %s is not 0 (the states of a dropped mode are held at 0; value "
+                       "not taken)", m, FLEXSAT_N_FLEXIBLE, j / 2 - FLEXSAT_N_RIGID + 1,
+                    flexsat_state_names[j], number(s->d.x[j], a, sizeof a));
     s->d.n_modes = m;
-    s->cache_valid = 0;
+    use_n_modes(s);
     return fmi3OK;
 }
 
@@ -1001,76 +712,37 @@ fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) {
 
 /* -- FMU state ------------------------------------------------------------------------------ */
 
-static int mode_valid_for(int type, int mode) {
-    int common = MODE_INSTANTIATED | MODE_INITIALIZATION | MODE_TERMINATED | MODE_ERROR;
-    int own = type == TYPE_ME ? (MODE_EVENT | MODE_CONTINUOUS) : MODE_STEP;
-    return (mode & (common | own)) != 0 && (mode & (mode - 1)) == 0;
+/* the FMU states' memory (see the core) */
+static void *allocate_zeroed(Instance *s, size_t size) {
+    (void)s;
+    return calloc(1, size);
 }
 
-static const char *check_dynamic(const Dynamic *d, int type) {
-    int k;
-    if (!mode_valid_for(type, d->mode)) return "its mode is not one of this interface type";
-    if (!is_finite(d->time)) return "its time is not finite";
-    if (!zeta_in_range(d->zeta)) return "its zeta is out of range [0, 1)";
-    if (d->n_modes < 0 || d->n_modes > FLEXSAT_N_FLEXIBLE)
-        return "its n_modes is out of range 0 .. " TEXT(FLEXSAT_N_FLEXIBLE);
-    for (k = 0; k < NU; k++) if (!is_finite(d->u[k])) return "an input is not finite";
-    for (k = 0; k < NX; k++) if (!is_finite(d->x[k])) return "a state is not finite";
-    for (k = 2 * kept_blocks(d); k < NX; k++)
-        if (d->x[k] != 0.0) return "a state of a mode dropped by its n_modes is not 0";
-    return NULL;
-}
-
-static SavedState *saved_of(fmi3FMUState state) {
-    SavedState *p = (SavedState *)state;
-    if (!p || p->magic != STATE_MAGIC) return NULL;
-    return p;
+static void release(Instance *s, void *p) {
+    (void)s;
+    free(p);
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    SavedState *p;
+    char problem[MESSAGE_SIZE];
     GET_INSTANCE("fmi3GetFMUState", MODE_ANY)
     NOT_NULL(FMUState, "fmi3GetFMUState", "FMUState")
-    if (*FMUState) {
-        p = saved_of(*FMUState);
-        if (!p) return fail(s, "fmi3GetFMUState: *FMUState is neither NULL nor an FMU state of this FMU");
-    } else {
-        p = (SavedState *)calloc(1, sizeof(SavedState));
-        if (!p) return fail(s, "fmi3GetFMUState: out of memory");
-        p->magic = STATE_MAGIC;
-    }
-    p->type = s->type;
-    p->d = s->d;
-    *FMUState = p;
+    if (save_state(s, FMUState, problem)) return fail(s, "fmi3GetFMUState: %s", problem);
     return fmi3OK;
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
-    SavedState *p;
-    const char *problem;
+    char problem[MESSAGE_SIZE];
     GET_INSTANCE("fmi3SetFMUState", MODE_ANY)
-    p = saved_of(FMUState);
-    if (!p) return fail(s, "fmi3SetFMUState: FMUState is not an FMU state of this FMU (NULL or freed?)");
-    if (p->type != s->type)
-        return fail(s, "fmi3SetFMUState: the FMU state was taken from a %s instance; this instance is %s",
-                    type_name(p->type), type_name(s->type));
-    problem = check_dynamic(&p->d, s->type);
-    if (problem) return fail(s, "fmi3SetFMUState: invalid FMU state: %s", problem);
-    s->d = p->d;
-    s->cache_valid = 0;
+    if (restore_state(s, FMUState, problem)) return fail(s, "fmi3SetFMUState: %s", problem);
     return fmi3OK;
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
-    SavedState *p;
+    char problem[MESSAGE_SIZE];
     GET_INSTANCE("fmi3FreeFMUState", MODE_ANY)
     NOT_NULL(FMUState, "fmi3FreeFMUState", "FMUState")
-    if (!*FMUState) return fmi3OK;
-    p = saved_of(*FMUState);
-    if (!p) return fail(s, "fmi3FreeFMUState: *FMUState is not an FMU state of this FMU");
-    p->magic = FREED_MAGIC;
-    free(p);
-    *FMUState = NULL;
+    if (free_state(s, FMUState, problem)) return fail(s, "fmi3FreeFMUState: %s", problem);
     return fmi3OK;
 }
 
@@ -1083,37 +755,9 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
 }
 
 /* integers and doubles in native byte order; the byte-order mark detects a foreign one */
-static void put_u32(unsigned char *buffer, size_t *at, uint32_t value) {
-    memcpy(buffer + *at, &value, 4);
-    *at += 4;
-}
-
-static uint32_t get_u32(const unsigned char *buffer, size_t *at) {
-    uint32_t value;
-    memcpy(&value, buffer + *at, 4);
-    *at += 4;
-    return value;
-}
-
-static void put_double(unsigned char *buffer, size_t *at, double value) {
-    memcpy(buffer + *at, &value, 8);
-    *at += 8;
-}
-
-static double get_double(const unsigned char *buffer, size_t *at) {
-    double value;
-    memcpy(&value, buffer + *at, 8);
-    *at += 8;
-    return value;
-}
-
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
                                  size_t size) {
     SavedState *p;
-    unsigned char *out = (unsigned char *)serializedState;
-    size_t at = 8;
-    int k;
-    char guid[SERIAL_GUID_SIZE];
     GET_INSTANCE("fmi3SerializeFMUState", MODE_ANY)
     p = saved_of(FMUState);
     if (!p) return fail(s, "fmi3SerializeFMUState: FMUState is not an FMU state of this FMU");
@@ -1121,84 +765,20 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, f
     if (size != SERIAL_SIZE)
         return fail(s, "fmi3SerializeFMUState: size = %u, but a serialized state has %u bytes "
                        "(fmi3SerializedFMUStateSize)", (unsigned)size, (unsigned)SERIAL_SIZE);
-    memset(out, 0, size);
-    memcpy(out, SERIAL_MAGIC, 8);
-    put_u32(out, &at, SERIAL_VERSION);
-    put_u32(out, &at, SERIAL_BYTE_ORDER);
-    put_u32(out, &at, (unsigned)SERIAL_SIZE);
-    put_u32(out, &at, (unsigned)NX);
-    put_u32(out, &at, (unsigned)p->type);
-    put_u32(out, &at, (unsigned)p->d.mode);
-    put_u32(out, &at, (unsigned)p->d.n_modes);
-    memset(guid, 0, sizeof guid);
-    strncpy(guid, FLEXSAT_GUID, sizeof guid - 1);
-    memcpy(out + at, guid, SERIAL_GUID_SIZE);
-    at += SERIAL_GUID_SIZE;
-    put_double(out, &at, p->d.time);
-    put_double(out, &at, p->d.zeta);
-    for (k = 0; k < NU; k++) put_double(out, &at, p->d.u[k]);
-    for (k = 0; k < NX; k++) put_double(out, &at, p->d.x[k]);
+    serialize_state(p, (unsigned char *)serializedState);
     return fmi3OK;
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState *FMUState) {
     const unsigned char *in = (const unsigned char *)serializedState;
-    size_t at = 8;
-    uint32_t version, order, total, states, type, modes;
-    char guid[SERIAL_GUID_SIZE];
-    SavedState decoded, *p;
-    const char *problem;
-    int k;
+    SavedState decoded;
+    char problem[MESSAGE_SIZE];
     GET_INSTANCE("fmi3DeserializeFMUState", MODE_ANY)
     NOT_NULL(serializedState, "fmi3DeserializeFMUState", "serializedState")
     NOT_NULL(FMUState, "fmi3DeserializeFMUState", "FMUState")
-    if (size < SERIAL_HEADER_SIZE || memcmp(in, SERIAL_MAGIC, 8) != 0)
-        return fail(s, "fmi3DeserializeFMUState: not a serialized state of a flexsat native FMI 3.0 FMU "
-                       "(%u bytes, no header)", (unsigned)size);
-    version = get_u32(in, &at);
-    order = get_u32(in, &at);
-    total = get_u32(in, &at);
-    states = get_u32(in, &at);
-    type = get_u32(in, &at);
-    memset(&decoded, 0, sizeof decoded);
-    decoded.d.mode = (int)get_u32(in, &at);      /* checked by check_dynamic */
-    modes = get_u32(in, &at);
-    decoded.d.n_modes = modes <= (uint32_t)FLEXSAT_N_FLEXIBLE ? (int)modes : -1;
-    memcpy(guid, in + at, SERIAL_GUID_SIZE);
-    guid[SERIAL_GUID_SIZE - 1] = '\0';
-    at += SERIAL_GUID_SIZE;
-    if (version != SERIAL_VERSION)
-        return fail(s, "fmi3DeserializeFMUState: serialization version %u, this FMU reads version %u",
-                    (unsigned)version, SERIAL_VERSION);
-    if (order != SERIAL_BYTE_ORDER)
-        return fail(s, "fmi3DeserializeFMUState: the state was serialized with another byte order");
-    if (strcmp(guid, FLEXSAT_GUID) != 0)
-        return fail(s, "fmi3DeserializeFMUState: the state belongs to another FMU (instantiation token \"%s\", "
-                       "this FMU \"%s\")", guid, FLEXSAT_GUID);
-    if (total != SERIAL_SIZE || size != SERIAL_SIZE || states != (unsigned)NX)
-        return fail(s, "fmi3DeserializeFMUState: size = %u bytes (header: %u bytes, %u states); this FMU "
-                       "expects %u bytes, %u states", (unsigned)size, (unsigned)total, (unsigned)states,
-                    (unsigned)SERIAL_SIZE, (unsigned)NX);
-    if (type != TYPE_ME && type != TYPE_CS)
-        return fail(s, "fmi3DeserializeFMUState: invalid interface type %u", (unsigned)type);
-    decoded.magic = STATE_MAGIC;
-    decoded.type = (int)type;
-    decoded.d.time = get_double(in, &at);
-    decoded.d.zeta = get_double(in, &at);
-    for (k = 0; k < NU; k++) decoded.d.u[k] = get_double(in, &at);
-    for (k = 0; k < NX; k++) decoded.d.x[k] = get_double(in, &at);
-    problem = check_dynamic(&decoded.d, decoded.type);
-    if (problem) return fail(s, "fmi3DeserializeFMUState: invalid FMU state: %s", problem);
-    if (*FMUState) {
-        p = saved_of(*FMUState);
-        if (!p) return fail(s, "fmi3DeserializeFMUState: *FMUState is neither NULL nor an FMU state of this FMU");
-    } else {
-        p = (SavedState *)calloc(1, sizeof(SavedState));
-        if (!p) return fail(s, "fmi3DeserializeFMUState: out of memory");
-    }
-    *p = decoded;
-    *FMUState = p;
+    if (deserialize_state(in, size, &decoded, problem)) return fail(s, "fmi3DeserializeFMUState: %s", problem);
+    if (store_state(s, FMUState, &decoded, problem)) return fail(s, "fmi3DeserializeFMUState: %s", problem);
     return fmi3OK;
 }
 
@@ -1272,8 +852,7 @@ fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 cont
             return fail(s, "fmi3SetContinuousStates: continuousStates[%u] (%s) = %s must be a finite number "
                            "(states not taken)", (unsigned)k, flexsat_state_names[k],
                         number(continuousStates[k], a, sizeof a));
-    for (k = 0; k < nContinuousStates; k++)      /* a block dropped by n_modes: held at 0 */
-        s->d.x[k] = k < 2 * (size_t)kept_blocks(&s->d) ? continuousStates[k] : 0.0;
+    set_states(s, continuousStates);
     return fmi3OK;
 }
 
@@ -1357,9 +936,7 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint, fmi3Float64 communicationStepSize,
                       fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
                       fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
-    char a[40], b[40], w[40];
-    double h = communicationStepSize, end;
-    int j, k;
+    char problem[MESSAGE_SIZE];
     GET_TYPED_INSTANCE("fmi3DoStep", TYPE_CS, MODE_STEP)
     (void)noSetFMUStatePriorToCurrentPoint;
     NOT_NULL(eventHandlingNeeded, "fmi3DoStep", "eventHandlingNeeded")
@@ -1370,33 +947,11 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoi
     *terminateSimulation = fmi3False;
     *earlyReturn = fmi3False;
     *lastSuccessfulTime = s->d.time;
-    if (!(is_finite(h) && h > 0))
-        return fail(s, "fmi3DoStep: communicationStepSize = %s must be a finite number > 0", number(h, a, sizeof a));
-    if (!is_finite(currentCommunicationPoint))
-        return fail(s, "fmi3DoStep: currentCommunicationPoint = %s must be a finite number",
-                    number(currentCommunicationPoint, a, sizeof a));
-    end = currentCommunicationPoint + h;
-    if (!is_finite(end))
-        return refuse(s, "fmi3DoStep: currentCommunicationPoint + communicationStepSize = %s + %s is not finite "
-                         "(overflow); step refused, the instance is unchanged",
-                      number(currentCommunicationPoint, a, sizeof a), number(h, b, sizeof b));
-    if (!s->cache_valid || s->cache_h != h || s->cache_zeta != s->d.zeta || s->cache_n_modes != s->d.n_modes) {
-        j = compute_zoh(s, h);
-        if (j >= 0)
-            return refuse(s, "fmi3DoStep: communicationStepSize = %s is too large: the exact zero-order hold of "
-                             "the mode of %s, %s (w = %s rad/s) is not finite (overflow); step refused, the "
-                             "instance is unchanged (retry with a smaller step)", number(h, a, sizeof a),
-                          flexsat_state_names[2 * j], flexsat_state_names[2 * j + 1],
-                          number(flexsat_omega[j], w, sizeof w));
+    switch (do_step(s, currentCommunicationPoint, communicationStepSize, problem)) {
+    case STEP_BAD: return fail(s, "fmi3DoStep: %s", problem);
+    case STEP_OVERFLOW: return refuse(s, "fmi3DoStep: %s", problem);
+    default: break;
     }
-    k = advance(s);
-    if (k >= 0)
-        return refuse(s, "fmi3DoStep: the step of communicationStepSize = %s from t = %s makes %s = %s (overflow); "
-                         "step refused, the instance is unchanged (retry with a smaller step)",
-                      number(h, a, sizeof a), number(currentCommunicationPoint, b, sizeof b),
-                      flexsat_state_names[k], number(s->x_next[k], w, sizeof w));
-    memcpy(s->d.x, s->x_next, sizeof s->d.x);
-    s->d.time = end;
-    *lastSuccessfulTime = end;
+    *lastSuccessfulTime = s->d.time;
     return fmi3OK;
 }
