@@ -27,8 +27,10 @@ test: $(STAMP)
 	$(VENV)/bin/python -m pytest --durations=25
 	$(MAKE) --no-print-directory test-fmu-debug
 
+# the valgrind run of the shim starts its own host with PYTHONMALLOC=malloc: the same run as in `make test`
 test-fmu-debug: $(STAMP)
-	PYTHONMALLOC=debug $(VENV)/bin/python -m pytest $(FMU_TESTS)
+	PYTHONMALLOC=debug $(VENV)/bin/python -m pytest $(FMU_TESTS) \
+	  --deselect tests/test_fmu_c_host.py::test_the_shim_runs_clean_under_valgrind
 
 test-fast: $(STAMP)
 	$(VENV)/bin/python -m pytest -m "not slow"

@@ -21,6 +21,9 @@ in its resources (fmu/shim/status_shim.c, "Python runtime";
   path and what to install or rebuild;
 - the record describes the Python that built the FMU, and it is part of the
   GUID; the shim compiles warning-free under -Wall -Wextra -pedantic.
+- under valgrind (slow): the plant run, a bad parameter's fmi2Error and the
+  broken runtimes give no error and no definite leak in the shim's or the
+  host's own frames (CPython's, numpy's and scipy's are filtered and counted).
 """
 
 import math
@@ -34,7 +37,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import REPO, missing_tool
+from conftest import REPO, missing_tool, require_tool
 
 HOST_SOURCE = REPO / "fmu" / "shim" / "python_host.c"
 SHIM_SOURCE = REPO / "fmu" / "shim" / "status_shim.c"
@@ -86,12 +89,14 @@ def binary(folder):
     return folder / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
 
 
-def run_host(host, folder, parameters=None, inputs=None, switch=0, outputs=(), steps=STEPS, environment=None):
+def run_host(host, folder, parameters=None, inputs=None, switch=0, outputs=(), steps=STEPS, environment=None,
+             wrapper=(), timeout=120):
     """Run the C host on the FMU in `folder`; (exit status, parsed output, raw stdout, stderr).
 
     `parameters`, `inputs`: name -> value; `outputs`: names.  The host
     process gets no Python from its environment: no LD_PRELOAD, and
-    PYTHONHOME / PYTHONPATH only as `environment` gives them.
+    PYTHONHOME / PYTHONPATH only as `environment` gives them.  `wrapper`: a
+    command the host runs under (valgrind and its options).
     """
     md = description(folder)
     vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -101,9 +106,9 @@ def run_host(host, folder, parameters=None, inputs=None, switch=0, outputs=(), s
 
     env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
     env.update(environment or {})
-    command = [str(host), str(binary(folder)), (folder / "resources").as_uri(), md.guid, str(steps), repr(DT),
+    command = [*wrapper, str(host), str(binary(folder)), (folder / "resources").as_uri(), md.guid, str(steps), repr(DT),
                pairs(parameters), pairs(inputs), str(switch), ",".join(str(vr[name]) for name in outputs) or "-"]
-    result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120, cwd=folder.parent)
+    result = subprocess.run(command, capture_output=True, text=True, env=env, timeout=timeout, cwd=folder.parent)
     parsed = {"python_in_process": [], "environment": {}, "log": [], "y": []}
     for line in result.stdout.splitlines():
         key, _, rest = line.partition(" ")
@@ -310,3 +315,174 @@ def test_the_shim_compiles_warning_free(tmp_path):
                              '-DINNER_LIBRARY="pythonfmu-export.so"', str(SHIM_SOURCE), "-o",
                              str(tmp_path / "shim.so"), "-ldl"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+# -- the shim under valgrind ---------------------------------------------------------------------
+
+#: the C runtime: a frame here is the callee of whoever called it (malloc, free, memcpy, strlen, dlopen,
+#: operator new), so it is looked through to the code that called it
+C_RUNTIME = ("vgpreload_", "libc.so", "libc-", "libdl.so", "libpthread.so", "libstdc++.so", "libgcc_s.so")
+DYNAMIC_LOADER = ("ld-linux", "ld64.so", "ld-2.")
+#: error kinds of valgrind's memcheck that are a wrong access or a wrong free (not a leak)
+MEMCHECK_ERRORS = ("InvalidRead", "InvalidWrite", "InvalidFree", "MismatchedFree", "Overlap", "UninitCondition",
+                   "UninitValue", "SyscallParam", "ClientCheck", "InvalidJump", "InvalidMemPool", "FishyValue")
+
+
+def valgrind_python_suppressions():
+    """CPython's valgrind-python.supp, where this Python ships one (CPython installs none by default)."""
+    candidates = [Path(sys.base_prefix) / "lib" / f"python{PYTHON}" / "valgrind-python.supp",
+                  Path(sys.base_prefix) / "share" / "doc" / f"python{PYTHON}" / "valgrind-python.supp",
+                  Path("/usr/share/doc") / f"python{PYTHON}" / "valgrind-python.supp",
+                  Path(sys.base_prefix) / "Misc" / "valgrind-python.supp"]
+    return [p for p in candidates if p.is_file()][:1]
+
+
+def valgrind_wrapper(xml_file):
+    command = [require_tool("valgrind"), "--xml=yes", f"--xml-file={xml_file}", "--leak-check=full",
+               "--show-leak-kinds=definite", "--num-callers=50"]
+    return command + [f"--suppressions={p}" for p in valgrind_python_suppressions()]
+
+
+def frames(stack):
+    return [(os.path.realpath(f.findtext("obj") or "?"), f.findtext("fn") or "?") for f in stack.findall("frame")]
+
+
+def responsible_frame(kind, stack_frames):
+    """The frame whose code an error or leak belongs to: the innermost one outside the C runtime.
+
+    A leak whose block the dynamic loader itself allocated (its scope and path tables, kept for every
+    library loaded for good) is the loader's, whoever called dlopen; None for it.
+    """
+    rest = list(stack_frames)
+    if kind.startswith("Leak_"):
+        while rest and Path(rest[0][0]).name.startswith("vgpreload_"):
+            rest.pop(0)                                          # the allocator valgrind replaced
+        if rest and Path(rest[0][0]).name.startswith(DYNAMIC_LOADER):
+            return None
+    for obj, fn in rest:
+        name = Path(obj).name
+        if not name.startswith(C_RUNTIME) and not name.startswith(DYNAMIC_LOADER):
+            return obj, fn
+    return None
+
+
+def valgrind_findings(xml_file, ours):
+    """valgrind's XML report -> (errors and definite leaks in `ours`, other errors, other definite leaks, seen).
+
+    `ours`: the real paths of the objects counted as ours (the shim's .so, python_host).  A finding is ours
+    when its responsible frame (`responsible_frame`) is in one of them.  Each finding: (kind, what, top
+    frames as "object:function").  `seen`: how many of the reports have a frame of `ours` anywhere in
+    their stack (the paths matched: for a run that started Python, CPython's reports do).
+    """
+    import xml.etree.ElementTree as ET
+    root = ET.parse(xml_file).getroot()
+    assert [s.findtext("state") for s in root.iter("status")][-1] == "FINISHED", xml_file
+    mine, other_errors, other_leaks, seen = [], [], [], 0
+    for error in root.iter("error"):
+        kind = error.findtext("kind")
+        if kind not in MEMCHECK_ERRORS and kind != "Leak_DefinitelyLost":
+            continue
+        stack = frames(error.find("stack"))
+        what = error.findtext("xwhat/text") or error.findtext("what")
+        finding = (kind, what, [f"{Path(obj).name}:{fn}" for obj, fn in stack[:8]])
+        frame = responsible_frame(kind, stack)
+        seen += any(obj in ours for obj, _ in stack)
+        if frame is not None and frame[0] in ours:
+            mine.append(finding)
+        elif kind.startswith("Leak_"):
+            other_leaks.append(finding)
+        else:
+            other_errors.append(finding)
+    return mine, other_errors, other_leaks, seen
+
+
+def test_the_filter_tells_our_frames_from_cpythons(tmp_path):
+    """The classifier of `valgrind_findings` on a made-up report: what is ours and what is not."""
+    shim, host = "/fmu/binaries/linux64/FlexsatPlant.so", "/tmp/python_host"
+    frame = "<frame><obj>{}</obj><fn>{}</fn></frame>".format
+    stacks = {
+        "InvalidRead": [frame(shim, "fmi2DoStep"), frame(host, "main")],                       # ours
+        "Overlap": [frame("/vg/vgpreload_memcheck-amd64-linux.so", "memcpy"), frame(shim, "copy")],  # ours
+        "UninitValue": [frame("/py/libpython3.11.so.1.0", "Py_INCREF"), frame(shim, "fmi2Instantiate"),
+                        frame(host, "main")],                                                  # CPython's
+        "Leak_DefinitelyLost": [frame("/vg/vgpreload_memcheck-amd64-linux.so", "malloc"),
+                                frame("/lib/ld-linux-x86-64.so.2", "resize_scopes"),
+                                frame("/lib/libc.so.6", "dlopen"), frame(shim, "load")],       # the loader's
+    }
+    leak = [frame("/vg/vgpreload_memcheck-amd64-linux.so", "malloc"), frame("/lib/libc.so.6", "strdup"),
+            frame(host, "main")]                                                               # ours
+    body = "".join(f"<error><kind>{kind}</kind><what>w</what><stack>{''.join(s)}</stack></error>"
+                   for kind, s in [*stacks.items(), ("Leak_DefinitelyLost", leak)])
+    report = tmp_path / "report.xml"
+    report.write_text(f"<valgrindoutput><status><state>FINISHED</state></status>{body}</valgrindoutput>")
+    mine, other_errors, other_leaks, seen = valgrind_findings(report, {shim, host})
+    assert [m[0] for m in mine] == ["InvalidRead", "Overlap", "Leak_DefinitelyLost"]
+    assert [e[0] for e in other_errors] == ["UninitValue"] and len(other_leaks) == 1 and seen == 5
+
+
+@pytest.mark.slow
+def test_the_shim_runs_clean_under_valgrind(host, extracted, tmp_path):
+    """The shim and the C host under valgrind's memcheck, without Python in the host process.
+
+    Runs: the plant, instantiate (the shim starts Python), 30 steps of switching inputs with outputs
+    read, terminate, free; a bad parameter (negative boom stiffness), whose
+    fmi2ExitInitializationMode the shim turns into fmi2Error, then fmi2FreeInstance; and each broken
+    runtime record of `test_without_the_recorded_runtime_instantiate_fails_with_a_message`, where
+    fmi2Instantiate returns NULL.  (python_host makes no FMU-state calls; test_fmu_robustness.py checks
+    those in fmpy.)  PYTHONMALLOC=malloc, so that CPython's allocator does not hide its blocks from
+    valgrind; CPython's valgrind-python.supp is used where this Python ships one (pyenv's does not).
+
+    Fails on any invalid read or write, use of an uninitialised value, invalid or mismatched free,
+    overlapping copy (...) and any definitely lost block whose responsible frame is in the shim's .so or
+    in python_host: the innermost frame outside the C runtime (malloc, free, memcpy, strlen and dlopen
+    are looked through to their caller; a block the dynamic loader allocated for its own tables is the
+    loader's).  The filter is needed because embedding CPython 3.11, numpy and scipy makes valgrind
+    report errors in their own code (uninitialised digits of _PyLong_New read by maybe_small_long;
+    ld.so's strncmp reading past a string while loading extension modules; blocks scipy's modules
+    lose at import), and every one of those has the shim's fmi2Instantiate at the bottom of its stack,
+    since the shim started Python: "has a frame of the shim anywhere" would blame the shim for
+    CPython's errors.  Their number is reported, not checked.
+    """
+    cases = {"plant": dict(inputs=PLANT_INPUTS, switch=10, outputs=PLANT_OUTPUTS, steps=30),
+             "bad_parameter": dict(parameters={"boom_bending_stiffness": -1.0}, inputs={"torque": 1e-3},
+                                   outputs=("attitude",), steps=30)}
+    folders = {name: extracted["plant"] for name in cases}
+    for damage in (break_library, remove_record, garble_record, break_stdlib, break_site_packages,
+                   link_to_a_non_python_library):
+        folder = tmp_path / damage.__name__ / "plant"
+        shutil.copytree(extracted["plant"], folder)
+        damage(folder)
+        folders[damage.__name__] = folder
+        cases[damage.__name__] = dict(inputs={"torque": 1e-3}, outputs=("attitude",), steps=1)
+
+    def run(name):
+        xml_file = tmp_path / f"{name}.xml"
+        result = run_host(host, folders[name], **cases[name], environment={"PYTHONMALLOC": "malloc"},
+                          wrapper=valgrind_wrapper(xml_file), timeout=900)
+        return name, result, xml_file
+
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=2) as pool:                     # the two runs with Python first
+        results = list(pool.map(run, cases))
+
+    ours_everywhere, noise = [], {}
+    for name, (code, parsed, stdout, stderr), xml_file in results:
+        if name == "plant":
+            assert code == 0 and len(parsed["y"]) == 30, (code, stdout[-2000:], stderr[-2000:])
+            assert parsed["python_in_process"] == [0, 1] and parsed["log"] == [], stdout[-2000:]
+        elif name == "bad_parameter":
+            assert code == 4 and "freed after status 3" in stdout, (code, stdout[-2000:], stderr[-2000:])
+            assert len(parsed["log"]) == 1 and "boom_bending_stiffness" in parsed["log"][0], parsed["log"]
+        else:
+            assert code == 2 and "instantiate NULL" in stdout, (name, code, stdout, stderr[-2000:])
+            assert parsed["python_in_process"] == [0, 0], (name, stdout)
+        ours = {os.path.realpath(host), os.path.realpath(binary(folders[name]))}
+        mine, other_errors, other_leaks, seen = valgrind_findings(xml_file, ours)
+        ours_everywhere += [(name, *finding) for finding in mine]
+        if other_errors or other_leaks:
+            assert seen > 0, (name, ours)                               # our objects' paths were recognised
+        noise[name] = (len(other_errors), len(other_leaks))
+    print(f"valgrind: errors and definite leaks in our frames {len(ours_everywhere)}; "
+          f"elsewhere (errors, definite leaks) per run: {noise}")
+    assert ours_everywhere == [], "\n".join(f"{name}: {kind}: {what}\n    " + " <- ".join(top)
+                                            for name, kind, what, top in ours_everywhere)

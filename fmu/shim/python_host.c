@@ -21,8 +21,10 @@
  *   log STATUS CATEGORY MESSAGE  every message the FMU logs
  *   y K T Y0 Y1 ...              the outputs after step K (1-based), at time T, %.17g
  *   instantiate NULL             when fmi2Instantiate refuses (exit status 2)
+ *   freed after status S         when a call returned S != fmi2OK: the instance was freed (exit 4)
  * Exit status 0 when every call returned fmi2OK; 2 when fmi2Instantiate returned NULL; 3 bad
- * arguments or a missing FMI function; 4 a call that did not return fmi2OK.
+ * arguments or a missing FMI function; 4 a call that did not return fmi2OK (the host frees the
+ * instance, then exits).
  *
  * Compile: cc -std=c99 -Wall -Wextra -pedantic -Werror -I<fmi2 headers> -o python_host python_host.c -ldl
  */
@@ -116,6 +118,8 @@ static void *symbol(void *handle, const char *name)
         fmi2Status status_ = (call);                                                            \
         if (status_ != fmi2OK) {                                                                \
             fprintf(stderr, "line %d: %s returned %d\n", __LINE__, #call, (int)status_);       \
+            free_instance(c);           /* FMI 2.0: an instance in error can be freed */        \
+            printf("freed after status %d\n", (int)status_);                                    \
             exit(4);                                                                            \
         }                                                                                       \
     } while (0)
