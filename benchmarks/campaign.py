@@ -17,7 +17,7 @@ Measured in one run, on the campaign of examples/ats_d_dispersions.toml
    no Dask), of Dask with 1 and with 2 workers (efficiency at 2 workers, target
    at least 80 %), Dask's overhead per task (no-op tasks), and from these the
    estimate of a 10^6-sample margins campaign on 64 workers with the task size
-   that keeps the overhead under 5 %.
+   that keeps the overhead under 5 %, on each task and on the one scheduler.
 
 The machines are shared: the figures are wall times of this run, and the
 ratios compare runs made minutes apart.
@@ -160,17 +160,19 @@ def main(argv=None):
           f"{1 / per_sample_s:.1f} samples/s; Dask 1 worker {rate_one:.1f}, 2 workers {rate_two:.1f} samples/s: "
           f"efficiency at 2 workers {efficiency:.0%} (target >= 80 %: {verdict(efficiency >= 0.8)})")
     print(f"   Dask overhead per task {overhead_s * 1e3:.2f} ms (no-op tasks, one scheduler)")
-    # 10^6 samples on 64 workers: compute spread over the workers; the scheduler hands out tasks one at a
-    # time, so the overhead is per task; a task of m samples costs m t + overhead
-    # (a sample's cost inside a task, with the modes of the task solved together: 1 / the 1-worker rate)
-    in_task_s = 1 / rate_one
-    task_size = max(1, int(np.ceil(overhead_s / (0.05 * in_task_s))))
+    # 10^6 samples on 64 workers: compute spread over the workers, a task of m samples costs m t + o on
+    # its worker; the one scheduler hands out every task, o of its time each, one task after another, so
+    # its share (tasks x o) must stay a small part of the wall time too.  Both under 5 %:
+    #   o / (m t) <= 0.05  and  (10^6 / m) o <= 0.05 (10^6 t / 64), i.e. m >= 64 o / (0.05 t)
+    # (t: a sample's cost inside a task, with the modes of the task solved together: 1 / the 1-worker rate)
+    workers, in_task_s = 64, 1 / rate_one
+    task_size = max(1, int(np.ceil(max(overhead_s, workers * overhead_s) / (0.05 * in_task_s))))
     tasks = int(np.ceil(1e6 / task_size))
-    estimate_s = max(1e6 * in_task_s / 64 * (1 + overhead_s / (task_size * in_task_s)), tasks * overhead_s)
-    print(f"   estimate, 10^6 margins samples on 64 workers: {estimate_s / 60:.0f} min with tasks of >= {task_size} "
-          f"samples ({tasks} tasks; overhead <= 5 % of each task's {task_size * in_task_s * 1e3:.0f} ms; "
-          f"assumes 64 workers as fast as one here and one scheduler at the overhead measured)")
-
+    estimate_s = max(1e6 * in_task_s / workers * (1 + overhead_s / (task_size * in_task_s)), tasks * overhead_s)
+    print(f"   estimate, 10^6 margins samples on {workers} workers: {estimate_s / 60:.1f} min with tasks of >= "
+          f"{task_size} samples ({tasks} tasks: the overhead <= 5 % of each task's {task_size * in_task_s * 1e3:.0f} "
+          f"ms, and the scheduler's {tasks * overhead_s:.0f} s for all tasks <= 5 % of the run; assumes "
+          f"{workers} workers as fast as one here and one scheduler at the overhead measured)")
 
 if __name__ == "__main__":
     main()

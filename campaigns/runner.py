@@ -24,20 +24,33 @@ from .evaluations import EVALUATIONS, evaluate_samples
 _WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
+#: Dask's cost per task (s; benchmarks/campaign.py measures 2-3 ms) and a margins or buckling sample's
+#: inside a task (s; about 4 ms with the loops of a task analysed together)
+TASK_OVERHEAD_S, SAMPLE_S = 0.003, 0.004
+
+
 def default_samples_per_task(evaluation, total, workers):
     """Samples per task: enough that Dask's overhead stays small, few enough to keep every worker busy.
 
-    Dask costs about 3 ms per task (benchmarks/campaign.py measures it); a margins or buckling sample
-    about 7 ms: 20 to 100 samples per task keep the overhead under 2 % and leave the last task short
-    (a worker idles at most one task's time at the end; measured on 4000 margins samples, 2 workers:
-    500 a task 150 samples/s, 100 a task 176).  A closed-loop task steps its samples together, and
-    its cost per step hardly grows with their number: there the tasks are as large as the workers
-    allow (a few per worker, at most 500 samples).
+    Margins and buckling: 20 to 100 samples a task keep each task's overhead
+    under 5 % and leave the last task short (a worker idles at most one
+    task's time at the end; measured on 4000 margins samples, 2 workers:
+    500 a task 150 samples/s, 100 a task 176).  With many workers the one
+    scheduler, which hands out every task (`TASK_OVERHEAD_S` of its time
+    each), is the bottleneck: tasks of at least workers o / (0.04 t), about
+    19 samples per worker, keep its share of the run under 5 % too (but a small campaign
+    still gives every worker a task).  A closed-loop task
+    steps its samples together, and its cost per step hardly grows with
+    their number: there the tasks are as large as the workers allow (a few
+    per worker, at most 500 samples).
     """
     workers = max(workers, 1)
     if evaluation == "closed_loop":
         return max(1, min(500, math.ceil(total / (2 * workers))))
-    return max(1, min(100, max(20, math.ceil(total / (8 * workers)))))
+    # 4 %: under 5 % with the last, partial task counted whole
+    scheduler_bound = math.ceil(workers * TASK_OVERHEAD_S / (0.04 * SAMPLE_S))
+    size = min(max(100, scheduler_bound), max(20, scheduler_bound, math.ceil(total / (8 * workers))))
+    return max(1, min(size, math.ceil(total / workers)))        # and a task for every worker
 
 
 @contextlib.contextmanager

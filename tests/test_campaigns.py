@@ -531,3 +531,18 @@ def test_requirements_nan_does_not_apply_and_failed_samples_rank_first():
     ranked = [r["sample"] for r in worst_cases(campaign, frame, 3)]
     failed = frame["sample"][~frame["passed"]].tolist()
     assert ranked[:len(failed)] == sorted(failed, key=ranked.index) and set(ranked[:len(failed)]) == set(failed)
+
+
+@pytest.mark.parametrize("total, workers", [(10_000, 2), (10**6, 64), (10**6, 8), (1000, 64), (100, 2)])
+def test_default_task_size_keeps_the_overheads_small_and_every_worker_busy(total, workers):
+    """The rule against its two 5 % conditions (hand computation with the module's cost figures):
+    a task's overhead against its compute, and the one scheduler's time for all the tasks against the
+    run's wall time, wherever the campaign is large enough to give every worker such a task."""
+    from campaigns.runner import SAMPLE_S, TASK_OVERHEAD_S, default_samples_per_task
+    size = default_samples_per_task("margins", total, workers)
+    tasks = math.ceil(total / size)
+    assert tasks >= workers or size == math.ceil(total / workers)      # no worker left without a task
+    if total / workers >= 20 * workers:                               # large enough for both conditions
+        assert TASK_OVERHEAD_S <= 0.05 * size * SAMPLE_S
+        assert tasks * TASK_OVERHEAD_S <= 0.05 * total * SAMPLE_S / workers
+    assert default_samples_per_task("closed_loop", total, workers) <= 500
