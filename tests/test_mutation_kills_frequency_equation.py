@@ -166,3 +166,68 @@ def test_a_count_that_jumps_by_two_at_one_frequency_is_a_named_error():
     assert list(roots_below(np.array([15.0, 16.0]), boundary)) == [5, 5]
     with pytest.raises(RuntimeError, match=r"^could not separate the roots: multiple root\?$"):
         _isolate(boundary, np.array([15.0]), np.array([16.0]), np.array([5]), np.array([7]))
+
+
+# the member's clamped-clamped poles (cos b cosh b = 1), where its dynamic stiffness is infinite
+CLAMPED_CLAMPED = _roots(lambda b: math.cos(b) * math.cosh(b) - 1, 45.0)
+FREE_ROOTS_TO_60 = _roots(lambda b: 1 + math.cos(b) * math.cosh(b), 60.0)
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e-13, -1e-13, 1e-10, -1e-10, 1e-7, -1e-7])
+def test_the_count_is_right_at_and_beside_the_clamped_clamped_poles_of_either_layout(offset):
+    """roots_below at the poles of the whole member (cos b cosh b = 1) and of its two pieces (the split
+    layout's, at those poles over the split ratio): the clamped-free count, from the textbook roots.
+
+    Near a pole of one layout the count comes from the other (`_pole_distance` picks it): a wrong
+    pick there reads an infinite or round-off-dominated stiffness.  Poles below b = 26 only: beyond,
+    a clamped-clamped pole and a clamped-free root (cos b = +-sech b) come within round-off of each
+    other (2 sech b / |sin b|: 5e-11 at 25, 8e-16 at 36), and no count can tell them apart."""
+    from statespace.frequency_equation import _SPLIT, roots_below
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    poles = np.concatenate([CLAMPED_CLAMPED, CLAMPED_CLAMPED / _SPLIT, CLAMPED_CLAMPED / (1 - _SPLIT)])
+    beta = poles[poles < 26.0] * (1 + offset)
+    expected = np.searchsorted(FREE_ROOTS_TO_60, beta)
+    np.testing.assert_array_equal(roots_below(beta, boundary), expected)
+
+
+def test_counts_are_integers():
+    """The count is a number of roots (used as an index by the solvers), whatever the input's type."""
+    from statespace.frequency_equation import roots_below
+    boundary = BoomBoundary("symmetric", root_mass_ratio=math.inf)
+    for beta in (3.0, [3.0, 9.0], np.array([[3.0], [9.0]]), 5):
+        count = roots_below(beta, boundary)
+        assert np.issubdtype(np.asarray(count).dtype, np.integer)
+        assert np.shape(count) == np.shape(beta)
+    assert roots_below(5, boundary) == roots_below(5.0, boundary) == 2
+
+
+def test_the_refinement_converges_superlinearly():
+    """Anderson-Bjorck from the pi/4 grid's brackets: the first 40 roots of each ATS-D family, and of a
+    heavy-tip and a light-hub boundary, to full precision within 8 rounds of determinant evaluations
+    (both ends, then at most 6 rounds; measured: 5).  Bisection alone would need about 50; plain regula
+    falsi converges linearly from one side."""
+    import statespace.frequency_equation as fe
+    from statespace import Satellite
+    from statespace.modes import boom_boundary
+    sat = Satellite.ats_d()
+    boundaries = [boom_boundary(sat, family) for family in ("symmetric", "antisymmetric")]
+    boundaries += [BoomBoundary("antisymmetric", root_inertia_ratio=2.0, tip_mass_ratio=50.0),
+                   BoomBoundary("symmetric", root_mass_ratio=0.05, tip_mass_ratio=0.2)]
+    original = fe.frequency_determinant
+    for boundary in boundaries:
+        rounds = []
+
+        def counting(beta, b):
+            rounds.append(np.size(beta))
+            return original(beta, b)
+        fe.frequency_determinant = counting
+        try:
+            roots = fe.family_roots(boundary, count=40)
+        finally:
+            fe.frequency_determinant = original
+        assert len(rounds) <= 8, (boundary, rounds)
+        # full precision: the determinant changes sign across one ulp at each root
+        below, above = np.nextafter(roots, 0), np.nextafter(roots, np.inf)
+        f_below, f_above = original(below, boundary), original(above, boundary)
+        close = np.abs(f_below) < 1e-9 * np.abs(original(roots * 1.01, boundary)) + 1e-300
+        assert np.all((np.sign(f_below) != np.sign(f_above)) | close)
