@@ -19,7 +19,7 @@ import numpy as np
 
 from .frequency_response import _modal_data, _pole_brackets, _undamped_sum, _undamped_terms, brentq_all, \
     check_signal, siso_evaluator
-from .loop_analysis import _batch_analysis, _closed_loop_of, _coupled_matrices, \
+from .loop_analysis import _batch_analysis, check_damped_pair, _closed_loop_of, _coupled_matrices, \
     _decades_between, _default_grid, _realization, _response_of, _widened_edges
 from .plant import check_modal_plant
 
@@ -69,6 +69,8 @@ def batch_analyze_loop(plants, controller, output="attitude", input="torque"):
     if not pairs:
         return []
     data = [_modal_data(pair) for pair in pairs]
+    for n, pair_data in enumerate(data):
+        check_damped_pair(pair_data, f"plants[{n}]", output, input)
     pair_at = _batch_siso_evaluator(data)
     controller_at = _response_of(controller)
 

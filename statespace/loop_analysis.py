@@ -156,6 +156,21 @@ def _coupled_matrices(system):
     return a_min, b_min, c_min, np.asarray(system.D, float)
 
 
+def check_damped_pair(data, label, output, input):
+    """Refuse a pair that sees an undamped flexible mode (zeta = 0): its loop gain is infinite at
+    that mode's frequency, where every grid of the analysis has a point.  `data`: the pair's
+    `_modal_data`."""
+    w_n, zeta, c_pos, c_vel, b, _ = data
+    seen = ((c_pos[0] * b[:, 0]) != 0) | ((c_vel[0] * b[:, 0]) != 0)
+    undamped = seen & (w_n > 0) & (zeta == 0)
+    if np.any(undamped):
+        raise ValueError(f"{label}: the {output}/{input} pair has undamped flexible modes (zeta = 0 at "
+                         f"{', '.join(f'{w:.6g}' for w in w_n[undamped][:3])} rad/s"
+                         f"{', ...' if undamped.sum() > 3 else ''}): the loop gain is infinite at their "
+                         f"frequencies and the margins are not defined there; accepted zeta is > 0 for a "
+                         f"loop analysis (1e-6 is enough)")
+
+
 def _closed_loop_matrix(pair, controller):
     """State matrix of the loop `controller` -> `pair` closed by unit negative feedback.
 
@@ -214,6 +229,12 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     Returns
     -------
     LoopAnalysis
+
+    Raises
+    ------
+    ValueError
+        For bad arguments, and for a flexible mode of the pair with zeta = 0
+        (its loop gain is infinite at a grid point: give zeta > 0).
     """
     if isinstance(plant_system, control.StateSpace) and not control.isctime(plant_system, strict=True):
         raise ValueError(f"plant_system is discrete-time (dt = {plant_system.dt!r} s): analyze_loop takes "
@@ -227,6 +248,7 @@ def analyze_loop(plant_system, controller, output="attitude", input="torque", om
     i = check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
     data = _modal_data(pair)       # the pair's modal form, read once (the plant is checked above)
+    check_damped_pair(data, "plant_system", output, input)
     default_grid = omega is None
     if omega is None:
         omega = _default_grid(data, band)
@@ -301,7 +323,8 @@ def _widened_edges(loop_at, low, high, upper_limit=None):
     lowest, highest = low.copy(), high.copy()
     widening = np.arange(low.size)
     for _ in range(_MOST_DECADES):
-        widening = widening[np.abs(loop_at(lowest[widening], widening)) <= _EDGE_GAIN]
+        # NaN keeps widening, as a failed test of the edge would
+        widening = widening[~(np.abs(loop_at(lowest[widening], widening)) > _EDGE_GAIN)]
         if not widening.size:
             break
         lowest[widening] /= 10
@@ -309,7 +332,7 @@ def _widened_edges(loop_at, low, high, upper_limit=None):
     for _ in range(_MOST_DECADES):
         gain = np.abs(loop_at(highest[widening], widening))
         below = highest[widening] < upper_limit if upper_limit is not None else True
-        widening = widening[(gain >= 1 / _EDGE_GAIN) & below]
+        widening = widening[~(gain < 1 / _EDGE_GAIN) & below]
         if not widening.size:
             break
         highest[widening] *= 10

@@ -27,8 +27,8 @@ import control
 import numpy as np
 
 from .discretization import zoh_blocks
-from .frequency_response import anti_resonances, check_frequencies, check_signal
-from .loop_analysis import _analysis, _coupled_blocks, enclosing_decades
+from .frequency_response import _modal_data, anti_resonances, check_frequencies, check_signal
+from .loop_analysis import _analysis, _coupled_blocks, check_damped_pair, enclosing_decades
 from .plant import check_modal_plant, modal_parameters
 from .validation import count_at_least, positive_number
 
@@ -166,6 +166,7 @@ def analyze_sampled_loop(plant_system, controller, output="attitude", input="tor
                                  maximum=1000)
     o, i = check_signal(plant_system, "output", output), check_signal(plant_system, "input", input)
     pair = plant_system[o, i]
+    check_damped_pair(_modal_data(pair), "plant_system", output, input)
     default_grid = omega is None
     if omega is None:
         omega = sampled_frequency_grid(plant_system, dt, output, input, low=low)

@@ -100,9 +100,10 @@ def test_each_result_is_analyze_loops_on_that_plant(output):
     The anti-resonances in the grid differ in their last bits (the padded
     sums): L there by up to (1e-16 / zeta) relative, 1e-12 at zeta = 1e-4,
     hence 1e-10 on the grid's values.  Crossovers are refined to 1e-14
-    relative (brentq); the |S| and |T| peak
-    frequencies only to fminbound's 1e-12 relative tolerance on a flat
-    maximum, so 1e-9 there.
+    relative (brentq).  The |S| and |T| peak values agree to rounding, but
+    the frequency of a flat maximum is only defined to about sqrt(eps): a
+    change of 1e-16 in L moves it by up to ~1e-8 relative (measured 4e-8 on
+    the general satellites below), so 1e-7 there.
     """
     k = pd_controller(J, 0.003)
     if output == "rate":
@@ -123,11 +124,58 @@ def test_each_result_is_analyze_loops_on_that_plant(output):
                        "complementary_sensitivity_peak"):
             assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-10)
         for figure in ("sensitivity_peak_omega", "complementary_sensitivity_peak_omega"):
-            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-9)
+            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-7)
         assert b.closed_loop_stable == a.closed_loop_stable
         assert [m.omega_rad_s for m in b.modal_margins] == [m.omega_rad_s for m in a.modal_margins]
         np.testing.assert_allclose([m.distance_to_critical for m in b.modal_margins],
                                    [m.distance_to_critical for m in a.modal_margins], rtol=1e-10)
+
+
+@pytest.mark.parametrize("example, axis", [("sail_cross.toml", "x"), ("four_booms_3d.toml", "y")])
+def test_general_satellites_with_repeated_frequencies_as_analyze_loop(example, axis):
+    """Consistency check on three-axis plants (repeated pairs of modes): tolerances as above."""
+    sat = GeneralSatellite.from_toml(ROOT / "examples" / example)
+    from statespace.general_plant import axis_inertias
+    k = pd_controller(axis_inertias(sat)["xyz".index(axis)], 0.003)
+    plants = [plant(sat, n, z) for n, z in ((6, 1e-3), (9, 3e-4))]
+    pair = (f"attitude_{axis}", f"torque_{axis}")
+    for g, b in zip(plants, batch_analyze_loop(plants, k, *pair)):
+        a = analyze_loop(g, k, *pair)
+        assert len(b.gain_crossovers) == len(a.gain_crossovers) > 0
+        for figure in ("phase_margin_deg", "gain_margin_db", "delay_margin_s", "sensitivity_peak",
+                       "complementary_sensitivity_peak"):
+            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-10)
+        for figure in ("sensitivity_peak_omega", "complementary_sensitivity_peak_omega"):
+            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-7)
+        assert b.closed_loop_stable == a.closed_loop_stable
+
+
+def test_an_undamped_mode_in_the_loop_is_refused_by_name():
+    """zeta = 0: the loop gain is infinite at the mode's frequency (a grid point); the margins there
+    are not defined.  Refused naming zeta, by both analyses and the sampled one; a mode the pair does
+    not see may be undamped."""
+    from controllers.attitude import discrete_controller
+    from statespace.sampled_loop import analyze_sampled_loop
+    k = pd_controller(J, 0.003)
+    undamped = plant(ATS_D, 4, 0.0)
+    with pytest.raises(ValueError, match=r"plants\[1\]: the attitude/torque pair has undamped flexible modes "
+                                         r"\(zeta = 0 at 0\.0911"):
+        batch_analyze_loop([plant(ATS_D, 4), undamped], k)
+    with pytest.raises(ValueError, match="accepted zeta is > 0"):
+        analyze_loop(undamped, k)
+    with pytest.raises(ValueError, match="undamped flexible modes"):
+        analyze_sampled_loop(undamped, discrete_controller(k, 0.5))
+    # the first (symmetric) mode is neither driven by torque nor seen in attitude
+    assert analyze_loop(plant(ATS_D, 4, [0.0, 1e-3, 1e-3, 1e-3]), k).closed_loop_stable
+
+
+def test_a_loop_that_is_nan_at_the_band_edges_widens_to_the_last_decade():
+    """enclosing_decades: an edge whose gain cannot be judged (NaN) is widened, as a failed test is:
+    12 decades each way, 200 points per decade and both ends."""
+    from statespace.loop_analysis import enclosing_decades
+    extra = enclosing_decades(lambda w: np.full(np.shape(w), np.nan), 1.0, 10.0)
+    assert extra.size == 2 * (200 * 12 + 2)
+    assert extra.min() == pytest.approx(1e-12) and extra.max() == pytest.approx(1e13)
 
 
 def test_bad_input_names_the_plant_and_the_accepted_kind():
