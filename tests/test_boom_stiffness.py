@@ -934,3 +934,49 @@ def test_bad_boom_attribute_names_the_boom():
         root_dynamic_stiffness(1.0, NamedBoom(tip_mass=-1.0))
     with pytest.raises(ValueError, match="torsional_stiffness of boom 'antenna'"):
         root_dynamic_stiffness(1.0, NamedBoom(torsional_stiffness=0.0))
+
+
+# ---------------------------------------------------------------- the entries' rates, a member's count
+
+@pytest.mark.parametrize("beta", [2.0**-10, 0.5, 1.5, 3.0, 7.0, 50.0])
+def test_bending_entry_rates_are_the_mpmath_derivative_of_the_entries(beta):
+    """d/d(beta^4) of the six entries: with L = rho = EI = 1, beta^4 = omega^2 (exact for these dyadic
+    beta), so the rates are dK/d(omega^2), the mpmath member matrix differentiated at 40+ digits."""
+    digits = int(40 + 0.87 * beta + 6 * max(0.0, -math.log10(beta)))
+    rate = -mp_mass(mp_bending_of_square, beta**2, digits, 1.0, 1.0, 1.0)
+    expected = np.array([rate[0, 0], rate[0, 1], rate[0, 2], rate[0, 3], rate[1, 1], rate[1, 3]])
+    got = boom_stiffness.bending_entry_rates(np.array([beta, beta]))
+    assert got.shape == (2, 6) and np.array_equal(got[0], got[1])
+    assert relative_error(got[0], expected) < 4e-15
+    assert boom_stiffness.bending_entry_rates(np.full((2, 3), beta)).shape == (2, 3, 6)
+
+
+@pytest.mark.parametrize("theta", [1e-4, 0.5, 1.0, 3.0, 10.0, 100.0])
+def test_torsion_entry_rates_are_the_mpmath_derivative_of_the_entries(theta):
+    """d/d(theta^2) of (theta cot theta, theta / sin theta), by mpmath at 50 digits."""
+    with mp.workdps(50):
+        t2 = mp.mpf(theta) ** 2
+        expected = [float(mp.diff(lambda t: mp.sqrt(t) * mp.cot(mp.sqrt(t)), t2)),
+                    float(mp.diff(lambda t: mp.sqrt(t) / mp.sin(mp.sqrt(t)), t2))]
+    got = boom_stiffness.torsion_entry_rates(np.array([theta]))[0]
+    assert relative_error(got, np.array(expected)) < 4e-15
+
+
+def test_member_clamped_count_is_the_textbook_count():
+    """Member.clamped_count: a bending member's clamped-clamped frequencies (cos b cosh b = 1:
+    b = 4.730, 7.853, 10.996, ..., by brentq) and a torsion member's fixed-fixed ones (kL = n pi)
+    strictly below omega, for scalars and arrays."""
+    from scipy.optimize import brentq
+    roots = [brentq(lambda b: math.cos(b) * math.cosh(b) - 1, (k + 0.5) * math.pi - 0.4, (k + 0.5) * math.pi + 0.4)
+             for k in range(1, 14)]
+    boom = Boom(length=2.0, mass_per_length=0.8, bending_stiffness=(3.0, 7.0), torsional_stiffness=5.0,
+                polar_inertia_per_length=0.05)
+    bending, _, torsion = boom_assembly(boom).members
+    assert (bending.kind, torsion.kind) == ("bending", "torsion")
+    # beta = L (rho omega^2 / EI)^(1/4), the first plane's EI = 3; theta = omega L sqrt(rho_Ip / GJ)
+    omega = np.array([0.1, 5.0, 20.0, 60.0, 150.0, 400.0])
+    beta = boom.length * (boom.mass_per_length * omega**2 / 3.0) ** 0.25
+    np.testing.assert_array_equal(bending.clamped_count(omega), np.searchsorted(roots, beta))
+    theta = omega * boom.length * math.sqrt(boom.polar_inertia_per_length / boom.torsional_stiffness)
+    np.testing.assert_array_equal(torsion.clamped_count(omega), np.floor(theta / math.pi).astype(int))
+    assert int(bending.clamped_count(60.0)) == int(np.searchsorted(roots, beta[3]))
