@@ -18,7 +18,7 @@ import control
 import numpy as np
 
 from .frequency_response import _modal_data, _pole_brackets, _undamped_sum, _undamped_terms, brentq_all, \
-    check_signal, siso_evaluator
+    check_signal, seen_blocks, siso_evaluator
 from .loop_analysis import _batch_analysis, check_damped_pair, _closed_loop_of, _coupled_matrices, \
     _decades_between, _default_grid, _realization, _response_of, _widened_edges
 from .plant import check_modal_plant
@@ -98,9 +98,9 @@ def _batch_siso_evaluator(data):
     """
     evaluators = [siso_evaluator(d) for d in data]
     blocks = []
-    for w_n, zeta, c_pos, c_vel, b, d in data:
-        position, velocity = c_pos[0] * b[:, 0], c_vel[0] * b[:, 0]
-        seen = (position != 0) | (velocity != 0)
+    for pair_data in data:
+        w_n, zeta, *_, d = pair_data
+        seen, position, velocity = seen_blocks(pair_data)
         blocks.append((w_n[seen]**2, 2 * (zeta * w_n)[seen], position[seen], velocity[seen], float(d[0, 0])))
     width = max(len(b[0]) for b in blocks)
     stiffness, damping = np.ones((len(data), width)), np.ones((len(data), width))

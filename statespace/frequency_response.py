@@ -42,6 +42,17 @@ def evaluate(system, omega):
     return _evaluate_modal(_modal_data(system), omega)
 
 
+def seen_blocks(data):
+    """The modal blocks a SISO pair drives and sees, from its `_modal_data`.
+
+    Returns (mask of the blocks with a non-zero residue, position residues
+    c_j b_j, velocity residues v_j b_j), each of shape (blocks,).
+    """
+    _, _, c_pos, c_vel, b, _ = data
+    position, velocity = c_pos[0] * b[:, 0], c_vel[0] * b[:, 0]
+    return (position != 0) | (velocity != 0), position, velocity
+
+
 def siso_evaluator(data):
     """``evaluate`` of a SISO plant, for a loop analysis that evaluates it a few dozen times.
 
@@ -61,9 +72,8 @@ def siso_evaluator(data):
     callable
         omega (rad/s, array_like, shape (m,)) -> G(j omega), shape (m,), complex.
     """
-    w_n, zeta, c_pos, c_vel, b, d = data
-    position, velocity = c_pos[0] * b[:, 0], c_vel[0] * b[:, 0]
-    seen = (position != 0) | (velocity != 0)
+    w_n, zeta, *_, d = data
+    seen, position, velocity = seen_blocks(data)
     stiffness, damping = w_n[seen]**2, 2 * (zeta * w_n)[seen]
     position, velocity, direct = position[seen], velocity[seen], float(d[0, 0])
     has_velocity = bool(np.any(velocity))

@@ -21,7 +21,7 @@ import control
 import numpy as np
 
 from .frequency_response import _frequency_grid, _modal_data, brentq_all, check_signal, check_frequencies, \
-    in_lockstep, siso_evaluator
+    in_lockstep, seen_blocks, siso_evaluator
 from .plant import check_modal_plant
 
 
@@ -160,8 +160,8 @@ def check_damped_pair(data, label, output, input):
     """Refuse a pair that sees an undamped flexible mode (zeta = 0): its loop gain is infinite at
     that mode's frequency, where every grid of the analysis has a point.  `data`: the pair's
     `_modal_data`."""
-    w_n, zeta, c_pos, c_vel, b, _ = data
-    seen = ((c_pos[0] * b[:, 0]) != 0) | ((c_vel[0] * b[:, 0]) != 0)
+    w_n, zeta = data[0], data[1]
+    seen, _, _ = seen_blocks(data)
     undamped = seen & (w_n > 0) & (zeta == 0)
     if np.any(undamped):
         raise ValueError(f"{label}: the {output}/{input} pair has undamped flexible modes (zeta = 0 at "
