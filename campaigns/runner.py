@@ -102,11 +102,14 @@ def run_campaign(campaign, client=None, samples_per_task=None, progress=False, o
         samples_per_task = default_samples_per_task(campaign.evaluation, total, workers)
     elif isinstance(samples_per_task, bool) or not isinstance(samples_per_task, int) or samples_per_task < 1:
         raise ValueError(f"samples_per_task must be an integer >= 1, got {samples_per_task!r}")
-    [shared] = client.scatter([campaign], broadcast=True)
+    # The campaign (a few kB pickled) travels inside each task instead of being scattered: a scattered
+    # value has no task that can recompute it, so losing the worker that held the copy a task was
+    # to read cancels that task ("lost dependencies"; seen once in CI, under load). Tasks with no
+    # dependency are simply run again elsewhere.
     futures = []
     for start in range(0, total, samples_per_task):
         block = slice(start, min(total, start + samples_per_task))
-        futures.append(client.submit(evaluate_samples, shared, list(range(block.start, block.stop)), names,
+        futures.append(client.submit(evaluate_samples, campaign, list(range(block.start, block.stop)), names,
                                      values[block], seeds[block].tolist(), pure=False))
     bar = None
     if progress:
