@@ -949,10 +949,14 @@ def boom_assembly(boom):
 
     length = number("length")
     rho = number("mass_per_length", allow_zero=True)
-    stiffness = tuple(np.atleast_1d(boom.bending_stiffness))
-    if len(stiffness) != 2:
+    try:
+        stiffness = tuple(np.asarray(boom.bending_stiffness, object).reshape(-1))
+    except (TypeError, ValueError):
+        stiffness = ()
+    if len(stiffness) != 2 or np.ndim(boom.bending_stiffness) != 1:
         raise ValueError(f"{quantity('bending_stiffness')} must be a pair (EI_1, EI_2), got {boom.bending_stiffness!r}")
-    ei = tuple(positive_number(quantity(f"bending_stiffness[{i}]"), float(value)) for i, value in enumerate(stiffness))
+    # each value as given, so that a bool, a string or a complex number is refused like any other quantity's
+    ei = tuple(positive_number(quantity(f"bending_stiffness[{i}]"), value) for i, value in enumerate(stiffness))
     gj = None if _torsionally_rigid(boom) else number("torsional_stiffness")
     rho_ip = number("polar_inertia_per_length", allow_zero=True)
     tip_mass = number("tip_mass", allow_zero=True)
