@@ -2,17 +2,20 @@
 # microthruster scenario, figures in out/ats_d_thruster), `make test`
 # runs the tests.  Each creates (or reuses) the virtual environment .venv.
 #
-# `make test` runs the whole suite, then the pythonfmu FMU tests again under
-# PYTHONMALLOC=debug (`make test-fmu-debug`): the FMUs run Python inside a C
-# binary whose reference counting the slaves compensate, and the debug
-# allocator turns a use of freed memory into a deterministic crash (exit
-# status 139) instead of silent corruption.
+# `make test` runs the suite but the tests marked slow (about 10 min on 2
+# cores), then the pythonfmu FMU tests again under PYTHONMALLOC=debug
+# (`make test-fmu-debug`): the FMUs run Python inside a C binary whose
+# reference counting the slaves compensate, and the debug allocator turns a
+# use of freed memory into a deterministic crash (exit status 139) instead
+# of silent corruption.  `make test-slow` runs the slow ones (long
+# validation runs, valgrind, most cases of the per-option hostile-input
+# lists) the same two ways; CI (.ci/run) runs both.
 PYTHON ?= python3.11
 VENV := .venv
 STAMP := $(VENV)/.installed
 FMU_TESTS := tests/test_fmu.py $(sort $(wildcard tests/test_fmu_*.py))
 
-.PHONY: demo test test-fast test-fmu-debug bench mutate clean
+.PHONY: demo test test-slow test-fmu-debug bench mutate clean
 
 $(STAMP): pyproject.toml
 	@test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
@@ -24,16 +27,18 @@ demo: $(STAMP)
 	$(VENV)/bin/python scenarios/ats_d_thruster.py --out out/ats_d_thruster
 
 test: $(STAMP)
-	$(VENV)/bin/python -m pytest --durations=25
-	$(MAKE) --no-print-directory test-fmu-debug
+	$(VENV)/bin/python -m pytest -m "not slow" --durations=25
+	$(MAKE) --no-print-directory test-fmu-debug FMU_DEBUG_MARKS="not slow"
 
-# the valgrind run of the shim starts its own host with PYTHONMALLOC=malloc: the same run as in `make test`
+test-slow: $(STAMP)
+	$(VENV)/bin/python -m pytest -m slow --durations=25
+	$(MAKE) --no-print-directory test-fmu-debug FMU_DEBUG_MARKS=slow
+
+# the valgrind run of the shim starts its own host with PYTHONMALLOC=malloc: the same run as in `make test-slow`
+FMU_DEBUG_MARKS ?=
 test-fmu-debug: $(STAMP)
-	PYTHONMALLOC=debug $(VENV)/bin/python -m pytest $(FMU_TESTS) \
+	PYTHONMALLOC=debug $(VENV)/bin/python -m pytest $(FMU_TESTS) -m "$(FMU_DEBUG_MARKS)" \
 	  --deselect tests/test_fmu_c_host.py::test_the_shim_runs_clean_under_valgrind
-
-test-fast: $(STAMP)
-	$(VENV)/bin/python -m pytest -m "not slow"
 
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/modes.py
@@ -46,6 +51,7 @@ bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/batch_modes.py
 	$(VENV)/bin/python benchmarks/batch_loop.py
 	$(VENV)/bin/python benchmarks/campaign.py
+	$(VENV)/bin/python benchmarks/scenarios.py
 
 # `make mutate`: mutation testing (mutmut) of the physics modules, one module
 # at a time, against the fast tests of [tool.mutmut] in pyproject.toml; not

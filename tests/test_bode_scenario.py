@@ -20,7 +20,6 @@ import math
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import control
@@ -61,9 +60,9 @@ def run(*args, timeout=120):
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
 
 
-@pytest.fixture(scope="module", params=["ats_d", "si"])
+@pytest.fixture(scope="module", params=["ats_d", pytest.param("si", marks=pytest.mark.slow)])
 def case(request, tmp_path_factory):
-    """(satellite, out folder, results, stdout, elapsed s) of one scenario run."""
+    """(satellite, out folder, results, stdout) of one scenario run (its time: benchmarks/scenarios.py)."""
     out = tmp_path_factory.mktemp(f"bode_{request.param}")
     if request.param == "ats_d":
         sat, args = Satellite.ats_d(), ()
@@ -71,17 +70,15 @@ def case(request, tmp_path_factory):
         toml = out.parent / f"{out.name}_si.toml"
         toml.write_text(SI_SATELLITE)
         sat, args = Satellite.from_toml(toml), ("--satellite", toml, "--bandwidth", SI_BANDWIDTH)
-    start = time.monotonic()
     result = run("--out", out, *args)
-    elapsed = time.monotonic() - start
     assert result.returncode == 0, result.stderr
-    return sat, out, json.loads((out / "results.json").read_text()), result.stdout, elapsed
+    return sat, out, json.loads((out / "results.json").read_text()), result.stdout
 
 
 @pytest.fixture(scope="module")
 def rebuilt(case):
     """The robust loop rebuilt from results.json: (controller, torque -> attitude pair, analysis)."""
-    sat, _, results, _, _ = case
+    sat, _, results, _ = case
     c = results["robust_design"]["controller"]
     k = pd_controller(c["inertia"], c["bandwidth_rad_s"], c["damping"], derivative_filter=c["derivative_filter"]) \
         * structural_filter(c["rolloff_rad_s"], c["rolloff_damping"], c["notches_rad_s"], c["notch_width"],
@@ -100,8 +97,7 @@ def loop_of(controller, pair, omega):
 
 
 def test_the_run_writes_every_owned_file_and_keeps_the_existing_keys(case):
-    sat, out, results, stdout, elapsed = case
-    assert elapsed < 60
+    sat, out, results, stdout = case
     # the three figures of before at the top level (tests/test_plant.py lists them), the loop plots beside
     assert sorted(p.name for p in out.glob("*.png")) == ["bode_thruster_root_moment.png",
                                                          "bode_torque_attitude.png", "loop_pd_attitude.png"]
@@ -129,7 +125,7 @@ def test_the_run_writes_every_owned_file_and_keeps_the_existing_keys(case):
 
 
 def test_the_fragile_design_is_fragile_and_says_why(case):
-    _, _, results, _, _ = case
+    _, _, results, _ = case
     fragile = results["robust_design"]["comparison"]["fragile"]
     assert fragile["phase_margin_deg"] == results["phase_margin_deg"] < 10
     assert len(fragile["flexible_gain_crossovers_rad_s"]) >= 2
@@ -138,7 +134,7 @@ def test_the_fragile_design_is_fragile_and_says_why(case):
 
 
 def test_the_robust_design_meets_the_stated_targets(case):
-    sat, _, results, _, _ = case
+    sat, _, results, _ = case
     robust = results["robust_design"]
     targets = robust["targets"]
     assert targets == {"phase_margin_deg": 30.0, "gain_margin_db": 6.0, "antisymmetric_modal_gain_db": -6.0}
@@ -171,7 +167,7 @@ def test_the_robust_design_meets_the_stated_targets(case):
 
 def test_the_robust_closed_loop_is_stable(case, rebuilt):
     """Sources: analyze_loop's eigenvalue test and numpy eigenvalues of python-control's feedback."""
-    _, _, results, _, _ = case
+    _, _, results, _ = case
     controller, pair, analysis = rebuilt
     assert analysis.closed_loop_stable is True
     assert analysis.phase_margin_deg == pytest.approx(results["robust_design"]["phase_margin_deg"], rel=1e-9)
@@ -185,7 +181,7 @@ def test_the_robust_closed_loop_is_stable(case, rebuilt):
 
 def test_python_control_agrees_at_the_robust_crossovers(case, rebuilt):
     """Source: python-control's state-space evaluation of K P at the reported crossover frequencies."""
-    _, _, results, _, _ = case
+    _, _, results, _ = case
     controller, pair, _ = rebuilt
     robust = results["robust_design"]
     gain = robust["gain_crossovers"]

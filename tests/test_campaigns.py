@@ -444,6 +444,7 @@ def test_scenario_runs_on_an_existing_scheduler(two_workers, tmp_path):
     assert (frame["error"] == "").all() and (frame["buckling_ratio"] > 0).all()
 
 
+@pytest.mark.slow
 def test_scenario_reports_a_scheduler_that_is_not_there(tmp_path):
     result = _scenario("--samples", "2", "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "x"))
     assert result.returncode == 1

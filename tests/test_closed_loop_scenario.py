@@ -102,8 +102,9 @@ def test_a_hold_without_firings_claims_no_settling(tmp_path):
     assert "settling 0 s" not in result.stdout
 
 
-@pytest.mark.parametrize("args", [["--zeta", "-1"], ["--bandwidth", "0"], ["--satellite", "/nope.toml"],
-                                  ["--modes", "x"], ["--isp", "0"], ["--isp", "nan"]])
+@pytest.mark.parametrize("args", [["--zeta", "-1"], ["--satellite", "/nope.toml"],
+                                  *(pytest.param(a, marks=pytest.mark.slow)
+                                    for a in (["--bandwidth", "0"], ["--modes", "x"], ["--isp", "0"], ["--isp", "nan"]))])
 def test_bad_options_one_line(args):
     result = run(*args)
     assert result.returncode != 0
@@ -191,7 +192,7 @@ def test_the_modulator_settings_reach_the_dead_band(scenario, tmp_path):
     assert doc["runs"]["hold"]["dead_band_rad"] == pytest.approx(0.3 / 9 * 1e-4 / kp, rel=1e-12)
 
 
-@pytest.mark.parametrize("profile", ["bang-coast-bang", "smooth"])
+@pytest.mark.parametrize("profile", [pytest.param("bang-coast-bang", marks=pytest.mark.slow), "smooth"])
 def test_a_profiled_slew_reports_its_modal_excitation(profile, tmp_path):
     from controllers.slew import make_profile
     from statespace import Satellite, natural_modes

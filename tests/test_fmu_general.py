@@ -315,7 +315,8 @@ def test_paper_schema_file_gives_parameters_with_the_file_s_values(paper, genera
 
 # -- command-line errors -------------------------------------------------------------------------
 
-@pytest.mark.parametrize("case", ["missing", "folder", "invalid", "paper-invalid", "reserved-name"])
+@pytest.mark.parametrize("case", ["missing", "invalid", *(pytest.param(c, marks=pytest.mark.slow)
+                                                           for c in ("folder", "paper-invalid", "reserved-name"))])
 def test_a_bad_satellite_file_is_a_one_line_error_and_leaves_no_folder(tmp_path, case):
     files = {"invalid": EXAMPLE.read_text().replace("length = 20.0", "length = -20.0", 1),
              "paper-invalid": PAPER_TOML.replace("radius = 2.0", 'radius = "big"'),

@@ -31,6 +31,8 @@ from pathlib import Path
 
 import pytest
 
+from markers import first_of_each, slow_except
+
 ROOT = Path(__file__).resolve().parents[1]
 FAST_S = 30          # s: start-up takes 1-3 s (more on a busy machine); the heavy cases would run for hours
 TIMEOUT_S = 120
@@ -187,7 +189,8 @@ def run(entry, args, cwd):
     return result, time.perf_counter() - started
 
 
-@pytest.mark.parametrize("entry, args, names, status", CASES)
+@pytest.mark.parametrize("entry, args, names, status",
+                         slow_except(CASES, first_of_each(CASES, key=lambda case: case.values[0])))
 def test_hostile_input(entry, args, names, status, files, tmp_path):
     new_out = tmp_path / "new" / "nested" / "out"
     args = [arg.format(new_out=new_out, **files) for arg in args]

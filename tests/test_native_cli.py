@@ -31,6 +31,7 @@ from statespace import Satellite, Station  # noqa: E402
 from statespace.limits import MAX_MODES, MAX_STATIONS  # noqa: E402
 
 from conftest import IN_CI  # noqa: E402
+from markers import slow_except  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 CC = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
@@ -229,14 +230,22 @@ def check_refused(workspace, head, options, needles):
     assert tree(workspace) == before, "a refused build wrote, replaced or removed something"
 
 
-@pytest.mark.parametrize("options, needles", [c[1:] for c in NATIVE_CASES], ids=[c[0] for c in NATIVE_CASES])
+# `make test` runs one or two cases of each kind; CI all of them (tests/markers.py)
+FAST_NATIVE_CASES = ("modes-0", "zeta-nan", "nominal-nan", "name-not-identifier", "station-duplicate",
+                     "station-beyond-tip-1", "satellite-negative-mass", "satellite-not-toml", "cc-missing-path",
+                     "out-is-a-file")
+
+
+@pytest.mark.parametrize("options, needles", slow_except([pytest.param(*c[1:], id=c[0]) for c in NATIVE_CASES],
+                                                         FAST_NATIVE_CASES))
 def test_hostile_native_build_options_are_one_line_errors(workspace, options, needles):
     if "{tmp}/fifo.toml" in options and not hasattr(os, "mkfifo"):
         pytest.skip("no FIFOs on this platform")
     check_refused(workspace, ["--native"], options, needles)
 
 
-@pytest.mark.parametrize("options, needles", [c[1:] for c in PYTHONFMU_CASES], ids=[c[0] for c in PYTHONFMU_CASES])
+@pytest.mark.parametrize("options, needles", slow_except([pytest.param(*c[1:], id=c[0]) for c in PYTHONFMU_CASES],
+                                                         ("modes-0-without-native", "cc-missing")))
 def test_hostile_pythonfmu_build_options_are_one_line_errors(workspace, options, needles):
     check_refused(workspace, [], options, needles)
 
@@ -340,6 +349,7 @@ def test_a_satellite_name_cannot_break_the_generated_code_or_the_model_descripti
 
 # -- concurrent builds -----------------------------------------------------------------------
 
+@pytest.mark.slow
 @needs_cc
 def test_concurrent_native_builds_into_one_folder_do_not_collide(tmp_path):
     out = tmp_path / "shared"
