@@ -44,8 +44,9 @@ collide) and renamed into place when complete.
 
 ``python -m fmu ssp --out LOOP.ssp [--fmus DIR] [--satellite F.toml] [--modes N] [--zeta Z]
 [--stop-time S]`` writes the paper satellite's attitude-hold loop as an SSP 1.0 file (`fmu.ssp`),
-building the three pythonfmu FMUs unless ``--fmus`` names a folder of built ones; a bad value is
-exit status 2, a failed build 1.
+building the three pythonfmu FMUs (``--native``: the compiled ones) unless ``--fmus`` names a folder
+of built ones; the native plant has its satellite compiled in, so one built for another satellite than
+``--satellite`` is refused.  A bad value is exit status 2, a failed build 1.
 """
 
 import argparse
@@ -108,7 +109,8 @@ def _add_ssp(commands):
                     "parameters, and the master's fixed step in the annotation OSP tools read "
                     "(osp:FixedStepAlgorithm) beside flexsat's own.  The FMUs are built (pythonfmu; with "
                     "--native the compiled C ones, no Python needed to run the loop) for --satellite, --modes "
-                    "and --zeta unless --fmus names a folder of built ones (for the same --satellite).")
+                    "and --zeta unless --fmus names a folder of built ones (for the same --satellite: "
+                    "with --native, a plant built for another satellite is refused).")
     ssp.add_argument("--out", required=True, metavar="LOOP.ssp", help="the SSP file to write (ends in .ssp)")
     ssp.add_argument("--fmus", metavar="DIR", help="folder of FMUs built by `python -m fmu build` to pack "
                                                    "(default: build them now)")
@@ -156,6 +158,7 @@ def _write_ssp(args):
                                  f"`python -m fmu build{' --native' if args.native else ''} --out {args.fmus}`)")
             if args.native:
                 _check_native_modes(folder / fmus["plant"], args.modes)
+                _check_native_satellite(folder / fmus["plant"], satellite, args.satellite)
         elif args.native:
             build_native_loop(folder, native.find_compiler(args.cc, "--cc"), satellite=satellite,
                               modes=args.modes, zeta=args.zeta)
@@ -182,6 +185,29 @@ def _check_native_modes(plant_fmu, modes):
         raise ValueError(f"--modes {modes}: {plant_fmu.name} was built with {int(variable.max)} modes, so its "
                          f"n_modes is 0 .. {int(variable.max)} (rebuild it with `python -m fmu build --native "
                          f"--modes {modes}`)")
+
+
+def _check_native_satellite(plant_fmu, satellite, satellite_file):
+    """The satellite built into the native plant FMU (its constants) against --satellite's.
+
+    A pythonfmu plant takes the satellite as parameters, bound in the SSP
+    file; the native plant has it compiled in, so a folder built for another
+    satellite would run the loop on that one, under this one's name.
+    """
+    from fmpy import read_model_description
+    built = {v.name: (v.start, v.unit or "") for v in read_model_description(str(plant_fmu)).modelVariables
+             if v.variability == "constant"}
+    expected = "ATS-D (no --satellite)" if satellite_file is None else f"--satellite {satellite_file}"
+    rebuild = (f"rebuild it with `python -m fmu build --native"
+               f"{'' if satellite_file is None else f' --satellite {satellite_file}'} --out DIR`")
+    if not built:                             # a general satellite's plant has its satellite as a fingerprint only
+        raise ValueError(f"--fmus: {plant_fmu.name} was built for a general satellite, not for {expected}; {rebuild}")
+    si = satellite.to_si()                    # what the build compiled in (FMU variables are SI)
+    for name, (start, unit) in built.items():
+        value = float(getattr(si, name))
+        if float(start) != value:             # both written with repr(): exact
+            raise ValueError(f"--fmus: {plant_fmu.name} was built for another satellite ({name} = {float(start)!r} "
+                             f"{unit} there, {value!r} {unit} in {expected}); {rebuild}")
 
 
 def main(argv=None):

@@ -490,6 +490,18 @@ def test_ssp_command_packs_the_native_loop(native_dir, fmu_dir, tmp_path):
     assert len(run.stderr.strip().splitlines()) == 1 and not (tmp_path / "x.ssp").exists()
     run = _ssp_command("--native", "--fmus", fmu_dir, "--out", tmp_path / "x.ssp")
     assert run.returncode == 2 and "lacks flexsat_native_" in run.stderr and "build --native" in run.stderr
+    # the native plant has its satellite compiled in: a folder built for another satellite is refused
+    same = _ssp_command("--native", "--fmus", native_dir, "--out", tmp_path / "same.ssp",
+                        "--satellite", REPO / "examples" / "ats_d.toml")
+    assert same.returncode == 0, same.stderr          # the paper's satellite from its file: the same numbers
+    stiffer = tmp_path / "stiffer.toml"
+    stiffer.write_text((REPO / "examples" / "ats_d.toml").read_text().replace("bending_stiffness = 26.0",
+                                                                             "bending_stiffness = 27.0"))
+    run = _ssp_command("--native", "--fmus", native_dir, "--out", tmp_path / "x.ssp", "--satellite", stiffer)
+    assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1, run.stderr
+    assert "was built for another satellite (boom_bending_stiffness = 10.74" in run.stderr     # 26 lb ft^2 in N m^2
+    assert "N.m2 there, 11.157" in run.stderr                                                  # 27 lb ft^2
+    assert f"--satellite {stiffer}" in run.stderr and not (tmp_path / "x.ssp").exists()
     built = tmp_path / "built.ssp"
     run = _ssp_command("--native", "--out", built, "--modes", 4, "--zeta", 0.002)
     assert run.returncode == 0, run.stderr
