@@ -1072,7 +1072,10 @@ def _mode_shapes(assembly, roots, multiplicity, last, count):
     nearest = np.argsort(np.abs(values), axis=1)
     rows = np.arange(roots.size)
     shapes = eigenvectors[rows, :, nearest[:, 0]] * scale
-    shapes /= np.sqrt(assembly._quadratic(mass, shapes, shapes))[:, None]
+    generalized = assembly._quadratic(mass, shapes, shapes)
+    if not np.all(generalized > 0):            # (the exact mass is positive definite: round-off)
+        raise np.linalg.LinAlgError("a shape's generalized mass is not positive")
+    shapes /= np.sqrt(generalized)[:, None]
     if np.any(multiplicity > 1):
         mass = assembly._symmetric(mass)
         blocks = [shapes[j:j + 1] if m == 1 else
@@ -1145,7 +1148,14 @@ def general_natural_modes(satellite, count):
     if multiplicity.sum() < count:
         raise ValueError(f"the exact solver found {multiplicity.sum()} of the {count} modes of "
                          f"{satellite.name!r}: its parameters are beyond what it resolves")
-    omegas, vectors = _mode_shapes(assembly, roots, multiplicity, last, count)
+    try:
+        omegas, vectors = _mode_shapes(assembly, roots, multiplicity, last, count)
+    except np.linalg.LinAlgError:
+        # a shape's mass, or the Gram matrix of a repeated frequency's shapes, is not positive: a light
+        # boom on a very heavy body (1 kg on 1e8 kg) loses the shapes of its repeated roots to round-off
+        raise ValueError(f"the mode shapes of {satellite.name!r} are lost to round-off (a generalized mass that is "
+                         f"not positive; a boom far lighter than the body does this): beyond what the exact "
+                         f"solver resolves") from None
     rigid_vectors, rigid_labels = _rigid_body_vectors(assembly)
     # a rigid mode's participation is over the whole satellite, which moves rigidly
     whole = (rigid_vectors[:, :6] @ np.asarray(satellite.rigid_mass_matrix, float)

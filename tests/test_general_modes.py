@@ -288,3 +288,14 @@ def test_stations_that_are_not_numbers_are_refused_by_name(x):
     modes = general_natural_modes(cross(), 1)
     with pytest.raises(ValueError, match="stations x must be real numbers on boom 'sail_1'"):
         modes[0].fields("sail_1", x)
+
+
+def test_repeated_roots_lost_to_round_off_are_a_named_error():
+    """A 1 kg boom bending alike in both planes on a 1e8 kg body: its repeated roots' shapes are lost to
+    round-off (the Gram matrix of an eigenspace is not positive definite); refused by name, not a bare
+    LinAlgError from the Cholesky factorization."""
+    sat = GeneralSatellite(body=RigidBody(mass=1e8, inertia=[1e8, 1e8, 1e8]), units="SI",
+                           booms=[Boom(root=[0.0, 0.0, 0.0], direction=[1.0, 0.0, 0.0], lateral=[0.0, 1.0, 0.0],
+                                       length=2.0, mass_per_length=0.5, bending_stiffness=[30.0, 30.0])])
+    with pytest.raises(ValueError, match="beyond what the exact solver resolves"):
+        general_natural_modes(sat, 20)
