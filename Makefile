@@ -59,7 +59,7 @@ bench: $(STAMP)
 # score and run time and every surviving mutant (`.venv/bin/mutmut show NAME`
 # shows one); docs/mutation.md records what was done about each.  Starts
 # afresh (rm -rf mutants).  MUTATE_MODULES="plant discretization" runs some.
-MUTATE_MODULES ?= plant discretization mode_shapes modes frequency_equation general_satellite boom_stiffness general_modes
+MUTATE_MODULES ?= plant discretization mode_shapes modes frequency_equation general_satellite boom_stiffness general_modes general_plant
 MUTATE_JOBS ?= 2
 
 mutate: $(STAMP)
