@@ -14,16 +14,17 @@ from scipy.optimize import brentq
 from statespace.frequency_equation import BoomBoundary, family_roots
 
 
-def _roots(f, upper):
+def sign_change_roots(f, upper):
+    """The roots of f in [0.5, upper] by brentq in each sign change of a 4000-point grid."""
     grid = np.linspace(0.5, upper, 4000)
     values = [f(b) for b in grid]
     return np.array([brentq(f, a, b, xtol=1e-15) for a, b, fa, fb in zip(grid, grid[1:], values, values[1:])
                      if fa * fb < 0])
 
 
-CLAMPED_FREE = _roots(lambda b: 1 + math.cos(b) * math.cosh(b), 14.0)
+CLAMPED_FREE = sign_change_roots(lambda b: 1 + math.cos(b) * math.cosh(b), 14.0)
 # tan b = tanh b, written without the poles of tan
-CLAMPED_PINNED = _roots(lambda b: math.sin(b) * math.cosh(b) - math.cos(b) * math.sinh(b), 14.0)
+CLAMPED_PINNED = sign_change_roots(lambda b: math.sin(b) * math.cosh(b) - math.cos(b) * math.sinh(b), 14.0)
 
 
 @pytest.mark.parametrize("boundary, expected", [
@@ -169,8 +170,8 @@ def test_a_count_that_jumps_by_two_at_one_frequency_is_a_named_error():
 
 
 # the member's clamped-clamped poles (cos b cosh b = 1), where its dynamic stiffness is infinite
-CLAMPED_CLAMPED = _roots(lambda b: math.cos(b) * math.cosh(b) - 1, 45.0)
-FREE_ROOTS_TO_60 = _roots(lambda b: 1 + math.cos(b) * math.cosh(b), 60.0)
+CLAMPED_CLAMPED = sign_change_roots(lambda b: math.cos(b) * math.cosh(b) - 1, 45.0)
+FREE_ROOTS_TO_60 = sign_change_roots(lambda b: 1 + math.cos(b) * math.cosh(b), 60.0)
 
 
 @pytest.mark.parametrize("offset", [0.0, 1e-13, -1e-13, 1e-10, -1e-10, 1e-7, -1e-7])

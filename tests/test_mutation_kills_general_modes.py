@@ -17,22 +17,15 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
 from statespace import Satellite, natural_modes
 from statespace.general_modes import _Assembly, count_modes_below, general_natural_modes, nodal_dynamic_stiffness
 from statespace.general_satellite import Boom, GeneralSatellite, RigidBody
+from test_mutation_kills_frequency_equation import sign_change_roots
 
 
-def _roots(f, upper):
-    grid = np.linspace(0.5, upper, 4000)
-    values = [f(b) for b in grid]
-    return np.array([brentq(f, a, b, xtol=1e-15) for a, b, fa, fb in zip(grid, grid[1:], values, values[1:])
-                     if fa * fb < 0])
-
-
-CLAMPED_FREE = _roots(lambda b: 1 + math.cos(b) * math.cosh(b), 14.0)
-CLAMPED_CLAMPED = _roots(lambda b: 1 - math.cos(b) * math.cosh(b), 14.0)
+CLAMPED_FREE = sign_change_roots(lambda b: 1 + math.cos(b) * math.cosh(b), 14.0)
+CLAMPED_CLAMPED = sign_change_roots(lambda b: 1 - math.cos(b) * math.cosh(b), 14.0)
 
 LENGTH, RHO = 2.0, 0.5
 
