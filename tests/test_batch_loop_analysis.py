@@ -120,15 +120,20 @@ def test_each_result_is_analyze_loops_on_that_plant(output):
         for x, y in zip(b.gain_crossovers + b.phase_crossovers, a.gain_crossovers + a.phase_crossovers):
             assert x.omega_rad_s == pytest.approx(y.omega_rad_s, rel=1e-12)
             assert x.margin == pytest.approx(y.margin, rel=1e-10, abs=1e-10)
-        for figure in ("phase_margin_deg", "gain_margin_db", "delay_margin_s", "sensitivity_peak",
-                       "complementary_sensitivity_peak"):
-            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-10)
-        for figure in ("sensitivity_peak_omega", "complementary_sensitivity_peak_omega"):
-            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-7)
-        assert b.closed_loop_stable == a.closed_loop_stable
+        _assert_same_figures(b, a)
         assert [m.omega_rad_s for m in b.modal_margins] == [m.omega_rad_s for m in a.modal_margins]
         np.testing.assert_allclose([m.distance_to_critical for m in b.modal_margins],
                                    [m.distance_to_critical for m in a.modal_margins], rtol=1e-10)
+
+
+def _assert_same_figures(b, a):
+    """The batch's margins, peaks and stability against analyze_loop's (tolerances sized above)."""
+    for figure in ("phase_margin_deg", "gain_margin_db", "delay_margin_s", "sensitivity_peak",
+                   "complementary_sensitivity_peak"):
+        assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-10)
+    for figure in ("sensitivity_peak_omega", "complementary_sensitivity_peak_omega"):
+        assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-7)
+    assert b.closed_loop_stable == a.closed_loop_stable
 
 
 @pytest.mark.parametrize("example, axis", [("sail_cross.toml", "x"), ("four_booms_3d.toml", "y")])
@@ -142,12 +147,7 @@ def test_general_satellites_with_repeated_frequencies_as_analyze_loop(example, a
     for g, b in zip(plants, batch_analyze_loop(plants, k, *pair)):
         a = analyze_loop(g, k, *pair)
         assert len(b.gain_crossovers) == len(a.gain_crossovers) > 0
-        for figure in ("phase_margin_deg", "gain_margin_db", "delay_margin_s", "sensitivity_peak",
-                       "complementary_sensitivity_peak"):
-            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-10)
-        for figure in ("sensitivity_peak_omega", "complementary_sensitivity_peak_omega"):
-            assert getattr(b, figure) == pytest.approx(getattr(a, figure), rel=1e-7)
-        assert b.closed_loop_stable == a.closed_loop_stable
+        _assert_same_figures(b, a)
 
 
 def test_an_undamped_mode_in_the_loop_is_refused_by_name():

@@ -325,6 +325,22 @@ def _finite_element_rows(sat, fe):
     return rows, columns
 
 
+def probe_frequencies(g):
+    """Frequencies away from every resonance of the plant `g` (rad/s): one at 0.3 times its first flexible
+    frequency, then the geometric mean of each pair of neighbouring distinct ones."""
+    exact = np.sqrt(-g.A[1::2, 0::2].diagonal()[6:])
+    distinct = exact[np.concatenate([[True], np.diff(exact) > 1e-6 * exact[1:]])]
+    return np.concatenate([[0.3 * distinct[0]], np.sqrt(distinct[1:] * distinct[:-1])])
+
+
+def finite_element_response(fe, zeta, rows, columns, w):
+    """The finite-element modal model's response at `w` (rad/s), shape (outputs, inputs): `rows` (outputs,
+    modes) and `columns` (inputs, modes) of the six rigid-body and the flexible modes of `fe`."""
+    stiffness = np.concatenate([np.zeros(6), fe.omega_rad_s**2])
+    damping = np.concatenate([np.zeros(6), 2 * zeta * fe.omega_rad_s])
+    return (rows / (stiffness - w**2 + 1j * damping * w)) @ columns.T
+
+
 def test_every_output_and_input_matches_the_finite_element_model():
     # the finite-element modes share no code with the exact plant; root moments converge as h^2
     # (element curvature at a node), the rest much faster
@@ -333,19 +349,15 @@ def test_every_output_and_input_matches_the_finite_element_model():
     g = plant(sat, modes=count, zeta=zeta)
     fe = general_finite_element_modes(sat, count, elements_per_boom=100)
     rows, columns = _finite_element_rows(sat, fe)
-    exact = np.sqrt(-g.A[1::2, 0::2].diagonal()[6:])
-    distinct = exact[np.concatenate([[True], np.diff(exact) > 1e-6 * exact[1:]])]
-    omega = np.concatenate([[0.3 * distinct[0]], np.sqrt(distinct[1:] * distinct[:-1])])
+    omega = probe_frequencies(g)
     outputs = [o for o in g.output_labels if o in rows]
     inputs = [i for i in g.input_labels if i in columns]
     assert len(inputs) == len(g.input_labels) and len(outputs) == len(g.output_labels) - 3      # not the rates
-    stiffness = np.concatenate([np.zeros(6), fe.omega_rad_s**2])
-    damping = np.concatenate([np.zeros(6), 2 * zeta * fe.omega_rad_s])
     r = np.array([rows[o] for o in outputs])
     b = np.array([columns[i] for i in inputs])
     response = evaluate(g[outputs, inputs], omega)
     for k, w in enumerate(omega):
-        reference = (r / (stiffness - w**2 + 1j * damping * w)) @ b.T
+        reference = finite_element_response(fe, zeta, r, b, w)
         for o, output in enumerate(outputs):
             scale = np.abs(reference[o]).max()
             tolerance = 5e-4 if "root_moment" in output else 1e-6       # root moments: 2.1e-4 measured

@@ -19,6 +19,7 @@ from statespace.general_plant import (BoomStation, _most_modes, axis_inertias, f
                                       rigid_body_compliance)
 from statespace.general_satellite import Thruster
 from statespace.limits import MAX_GENERAL_MODE_WORK, MAX_MODES
+from test_general_plant import finite_element_response, probe_frequencies
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 ATS_D_GENERAL = EXAMPLES / "ats_d_general.toml"
@@ -168,15 +169,12 @@ def test_twist_and_torsional_moment_stations_match_the_finite_element_model():
     inputs = ["torque_x", "torque_y", "torque_z", "force_x", "force_y", "force_z"]
     exact = np.sqrt(-g.A[1::2, 0::2].diagonal()[6:])
     np.testing.assert_allclose(fe.omega_rad_s, exact, rtol=1e-6)
-    distinct = exact[np.concatenate([[True], np.diff(exact) > 1e-6 * exact[1:]])]
-    omega = np.concatenate([[0.3 * distinct[0]], np.sqrt(distinct[1:] * distinct[:-1])])
-    stiffness = np.concatenate([np.zeros(6), fe.omega_rad_s**2])
-    damping = np.concatenate([np.zeros(6), 2 * zeta * fe.omega_rad_s])
+    omega = probe_frequencies(g)
     names = list(rows)
     r = np.array([rows[o] for o in names])
     response = evaluate(g[names, inputs], omega)
     for j, w in enumerate(omega):
-        reference = (r / (stiffness - w**2 + 1j * damping * w)) @ columns.T
+        reference = finite_element_response(fe, zeta, r, columns, w)
         for o, output in enumerate(names):
             scale = np.abs(reference[o]).max()
             assert scale > 0
