@@ -157,8 +157,11 @@ def _write_ssp(args):
                 raise ValueError(f"--fmus {args.fmus!r} lacks {', '.join(missing)} (build them with "
                                  f"`python -m fmu build{' --native' if args.native else ''} --out {args.fmus}`)")
             if args.native:
-                _check_native_modes(folder / fmus["plant"], args.modes)
-                _check_native_satellite(folder / fmus["plant"], satellite, args.satellite)
+                from fmpy import read_model_description
+                plant_fmu = folder / fmus["plant"]
+                description = read_model_description(str(plant_fmu))
+                _check_native_modes(plant_fmu.name, description, args.modes)
+                _check_native_satellite(plant_fmu.name, description, satellite, args.satellite)
         elif args.native:
             build_native_loop(folder, native.find_compiler(args.cc, "--cc"), satellite=satellite,
                               modes=args.modes, zeta=args.zeta)
@@ -177,36 +180,34 @@ def _write_ssp(args):
     return out
 
 
-def _check_native_modes(plant_fmu, modes):
-    """--modes against the n_modes range the native plant FMU was compiled for."""
-    from fmpy import read_model_description
-    [variable] = [v for v in read_model_description(str(plant_fmu)).modelVariables if v.name == "n_modes"]
+def _check_native_modes(fmu_name, description, modes):
+    """--modes against the n_modes range the native plant FMU (its fmpy model description) was compiled for."""
+    [variable] = [v for v in description.modelVariables if v.name == "n_modes"]
     if variable.max is not None and modes > int(variable.max):
-        raise ValueError(f"--modes {modes}: {plant_fmu.name} was built with {int(variable.max)} modes, so its "
+        raise ValueError(f"--modes {modes}: {fmu_name} was built with {int(variable.max)} modes, so its "
                          f"n_modes is 0 .. {int(variable.max)} (rebuild it with `python -m fmu build --native "
                          f"--modes {modes}`)")
 
 
-def _check_native_satellite(plant_fmu, satellite, satellite_file):
-    """The satellite built into the native plant FMU (its constants) against --satellite's.
+def _check_native_satellite(fmu_name, description, satellite, satellite_file):
+    """The satellite built into the native plant FMU (the constants of its model description) against
+    --satellite's.
 
     A pythonfmu plant takes the satellite as parameters, bound in the SSP
     file; the native plant has it compiled in, so a folder built for another
     satellite would run the loop on that one, under this one's name.
     """
-    from fmpy import read_model_description
-    built = {v.name: (v.start, v.unit or "") for v in read_model_description(str(plant_fmu)).modelVariables
-             if v.variability == "constant"}
+    built = {v.name: (v.start, v.unit or "") for v in description.modelVariables if v.variability == "constant"}
     expected = "ATS-D (no --satellite)" if satellite_file is None else f"--satellite {satellite_file}"
     rebuild = (f"rebuild it with `python -m fmu build --native"
                f"{'' if satellite_file is None else f' --satellite {satellite_file}'} --out DIR`")
     if not built:                             # a general satellite's plant has its satellite as a fingerprint only
-        raise ValueError(f"--fmus: {plant_fmu.name} was built for a general satellite, not for {expected}; {rebuild}")
+        raise ValueError(f"--fmus: {fmu_name} was built for a general satellite, not for {expected}; {rebuild}")
     si = satellite.to_si()                    # what the build compiled in (FMU variables are SI)
     for name, (start, unit) in built.items():
         value = float(getattr(si, name))
         if float(start) != value:             # both written with repr(): exact
-            raise ValueError(f"--fmus: {plant_fmu.name} was built for another satellite ({name} = {float(start)!r} "
+            raise ValueError(f"--fmus: {fmu_name} was built for another satellite ({name} = {float(start)!r} "
                              f"{unit} there, {value!r} {unit} in {expected}); {rebuild}")
 
 

@@ -950,10 +950,10 @@ def boom_assembly(boom):
     length = number("length")
     rho = number("mass_per_length", allow_zero=True)
     try:
-        stiffness = tuple(np.asarray(boom.bending_stiffness, object).reshape(-1))
+        stiffness = np.asarray(boom.bending_stiffness, object)
     except (TypeError, ValueError):
-        stiffness = ()
-    if len(stiffness) != 2 or np.ndim(boom.bending_stiffness) != 1:
+        stiffness = np.empty(0, object)
+    if stiffness.shape != (2,):
         raise ValueError(f"{quantity('bending_stiffness')} must be a pair (EI_1, EI_2), got {boom.bending_stiffness!r}")
     # each value as given, so that a bool, a string or a complex number is refused like any other quantity's
     ei = tuple(positive_number(quantity(f"bending_stiffness[{i}]"), value) for i, value in enumerate(stiffness))
