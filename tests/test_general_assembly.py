@@ -113,8 +113,9 @@ def test_a_stack_of_frequencies_gives_a_stack_of_matrices():
 
 
 def test_the_frequency_is_taken_in_double_precision_whatever_its_type():
-    """Reference: the same frequency as a Python float (a float32 value is exact in float64): a float32
-    or integer frequency must not be computed in lower precision."""
+    """Consistency check (an invariance, not an outside reference): the same frequency as a Python float
+    (a float32 value is exact in float64); a float32 or integer frequency must not be computed in lower
+    precision."""
     sat = with_torsion()
     assembly = _Assembly(sat)
     w32 = np.float32(3.7)
